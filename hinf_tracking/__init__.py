@@ -1,0 +1,26 @@
+"""hinf_tracking: distributed H∞ leader-following tracking on top of python-control.
+
+Implements and extends G. Wen and V. Ugrinovskii, "Distributed H∞ tracking
+control for discrete-time multi-agent systems with a high-dimensional
+leader", 52nd IEEE CDC, 2013.
+
+Convention: node 0 is the leader and ``adjacency[i, j] > 0`` means node i
+receives from node j (see :mod:`hinf_tracking.topology`).
+"""
+
+__version__ = "0.1.0"
+
+from .exceptions import *  # noqa: F401,F403
+from .examples import PAPER_ADJACENCY, PAPER_LEADER_A, PAPER_PRINTED, paper_example
+from .modes import decoupled_modes, mode_matrix, mode_norms, norm_vs_lambda
+from .network import Agreement, NetworkClosedLoop
+from .norms import STABILITY_TOL, hinfnorm
+from .problem import TrackingProblem
+from . import exceptions, topology
+
+__all__ = [
+    "TrackingProblem", "paper_example", "PAPER_PRINTED", "PAPER_ADJACENCY",
+    "PAPER_LEADER_A", "hinfnorm", "STABILITY_TOL", "decoupled_modes", "mode_matrix",
+    "mode_norms", "norm_vs_lambda", "NetworkClosedLoop", "Agreement",
+    "exceptions", "topology",
+] + exceptions.__all__

@@ -1,0 +1,189 @@
+"""The distributed H∞ leader-following tracking problem of Wen & Ugrinovskii.
+
+A :class:`TrackingProblem` holds the leader (1), the followers (3), the
+sensing and communication matrices and the graph, checks them all once, and
+derives the quantities of Sections II-III: C̃, B̂ω, κ0, κ, D̆, its eigenvalues
+λ_i and λ0.  Graph conventions are those of :mod:`hinf_tracking.topology`
+(node 0 is the leader; ``adjacency[i, j] > 0`` means i receives from j).
+
+References
+----------
+G. Wen and V. Ugrinovskii, "Distributed H∞ tracking control for discrete-time
+multi-agent systems with a high-dimensional leader", Proc. 52nd IEEE CDC, 2013.
+"""
+
+from functools import cached_property
+
+import numpy as np
+import scipy.sparse as sp
+
+from . import topology
+from ._validation import as_dt, as_matrix, as_positive_float, as_positive_int, as_square
+from .exceptions import DimensionError, InputTypeError
+
+__all__ = ["TrackingProblem"]
+
+
+class TrackingProblem:
+    """Leader, followers and graph of the distributed H∞ tracking problem.
+
+    Parameters
+    ----------
+    leader_A : array_like, shape (n*m0, n*m0)
+        The leader's state matrix Â of eq. (1), partitioned into n x n blocks
+        of size m0 (eq. (2)).
+    m0 : int
+        Order of each follower, and block size of Â.  Must divide Â's order.
+    follower_A : array_like, shape (m0, m0)
+        The followers' state matrix A of eq. (3).
+    B_w : array_like, shape (m0, m_w)
+        The disturbance input matrix B_ω of eq. (3).
+    adjacency : array_like, scipy.sparse matrix or networkx.DiGraph
+        Weighted adjacency of the whole graph, leader included, N x N.
+        Node 0 is the leader; ``adjacency[i, j] > 0`` means follower i receives
+        from node j, and ``adjacency[i, 0]`` is the pinning gain c_i.  Sparse
+        input stays sparse (D̆ is then sparse too).
+    E : array_like, shape (m_y, m0)
+        The communication/sensing matrix E of eq. (4).
+    C : array_like, shape (p, n*m0)
+        The performance output matrix, ``e_i = C ρ_i``.
+    h : float
+        The paper's positive constant h, ``κ = κ0 + h``.
+    dt : True or float, optional
+        Sampling period of the discrete-time systems (True: unspecified).
+    require_undirected : bool, optional
+        Enforce Assumption 1 (undirected follower links).  With False, a
+        directed follower graph is accepted, and everything that relies on
+        Theorem 1 refuses to run or falls back to the direct computation.
+
+    Attributes
+    ----------
+    n, m0, N : int
+        Number of blocks of the leader, block size, number of agents
+        (leader included).
+    order : int
+        ``n * m0``, the leader's order and the order of each mode.
+    m_y, m_w, p : int
+        Sizes of E's rows, of the disturbance and of the performance output.
+    pinning : ndarray
+        The gains ``c_i = adjacency[i, 0]`` of the followers.
+    C_tilde, B_hat_w : ndarray
+        ``C̃ = (0, ..., 0, E)`` and ``B̂ω = (0, ..., 0, B_ω^T)^T``.
+    kappa0, kappa : float
+    D_breve : ndarray or scipy.sparse.csr_matrix
+    eigenvalues : ndarray
+        Eigenvalues of D̆, ascending (complex only for a directed graph).
+    lambda0 : float
+        ``max_i |λ_i|``.
+    is_detectable : bool
+        Whether (C̃, Â) is detectable (PBH test).
+
+    Raises
+    ------
+    DimensionError, NonFiniteError, InputTypeError, ParameterError, GraphError
+        From the checks; see :mod:`hinf_tracking.exceptions`.
+
+    Examples
+    --------
+    >>> import numpy as np, hinf_tracking as ht
+    >>> adj = np.array([[0, 0, 0], [1.0, 0, 1], [0, 1, 0]])   # leader -> 1 <-> 2
+    >>> prob = ht.TrackingProblem(np.eye(2), 1, 1.0, 1.0, adj, 1.0, np.eye(2), h=0.5)
+    >>> prob.N, prob.n, round(prob.kappa, 3)
+    (3, 2, 2.5)
+    """
+
+    def __init__(self, leader_A, m0, follower_A, B_w, adjacency, E, C, h,
+                 dt=True, require_undirected=True):
+        self.leader_A = as_square(leader_A, "leader_A")
+        self.m0 = as_positive_int(m0, "m0")
+        order = self.leader_A.shape[0]
+        if order % self.m0:
+            raise DimensionError(
+                f"m0 must divide the order of leader_A; got m0 = {self.m0} and "
+                f"leader_A of order {order}")
+        self.order = order
+        self.n = order // self.m0
+        self.follower_A = as_matrix(follower_A, "follower_A", shape=(self.m0, self.m0))
+        self.B_w = as_matrix(B_w, "B_w", shape=(self.m0, None))
+        self.E = as_matrix(E, "E", shape=(None, self.m0))
+        self.C = as_matrix(C, "C", shape=(None, order))
+        self.h = as_positive_float(h, "h")
+        self.dt = as_dt(dt)
+        if not isinstance(require_undirected, (bool, np.bool_)):
+            raise InputTypeError(
+                f"require_undirected must be True or False, got {require_undirected!r}")
+        self.require_undirected = bool(require_undirected)
+        self.adjacency = topology.as_adjacency(adjacency)
+        topology.check_assumptions(self.adjacency, self.require_undirected)
+
+        self.N = self.adjacency.shape[0]
+        self.m_y = self.E.shape[0]
+        self.m_w = self.B_w.shape[1]
+        self.p = self.C.shape[0]
+        self.is_sparse = sp.issparse(self.adjacency)
+        self.is_undirected = topology.is_follower_symmetric(self.adjacency)
+        self.kappa0 = topology.kappa0(self.adjacency)
+        self.kappa = self.kappa0 + self.h
+        col = self.adjacency[1:, 0]
+        self.pinning = np.asarray(col.toarray() if sp.issparse(col) else col).ravel()
+        self.C_tilde = np.hstack([np.zeros((self.m_y, order - self.m0)), self.E])
+        self.B_hat_w = np.vstack([np.zeros((order - self.m0, self.m_w)), self.B_w])
+        self.D_breve = topology.d_breve(self.adjacency, self.h)
+
+    # -- derived quantities, computed on first use ------------------------
+    @property
+    def n_followers(self):
+        """Number of followers, N - 1."""
+        return self.N - 1
+
+    @cached_property
+    def components(self):
+        """Connected components of the follower graph (0-based follower indices)."""
+        return topology.follower_components(self.adjacency)
+
+    @cached_property
+    def eigenvalues(self):
+        """Eigenvalues λ_i of D̆, ascending."""
+        return topology.breve_eigenvalues(self.D_breve, symmetric=self.is_undirected,
+                                          components=self.components)
+
+    @cached_property
+    def lambda_extremes(self):
+        """(λ_min, λ_max) of a symmetric D̆; sparse Lanczos for large sparse graphs."""
+        if "eigenvalues" in self.__dict__ or not self.is_undirected:
+            ev = np.real(self.eigenvalues)
+            return float(ev[0]), float(ev[-1])
+        return topology.extreme_breve_eigenvalues(self.D_breve, self.kappa)
+
+    @cached_property
+    def lambda0(self):
+        """``max_i |λ_i|`` (Theorem 2).  Never forms D̆ densely when it is sparse."""
+        if not self.is_undirected or "eigenvalues" in self.__dict__:
+            return float(np.max(np.abs(self.eigenvalues)))
+        lo, hi = self.lambda_extremes
+        return float(max(abs(lo), abs(hi)))
+
+    @cached_property
+    def is_detectable(self):
+        """Whether (C̃, Â) is detectable: PBH rank test at every |λ| >= 1."""
+        tol = 1e-9
+        for lam in np.linalg.eigvals(self.leader_A):
+            if abs(lam) < 1.0 - tol:
+                continue
+            pencil = np.vstack([lam * np.eye(self.order) - self.leader_A, self.C_tilde])
+            sv = np.linalg.svd(pencil, compute_uv=False)
+            if sv[-1] <= tol * max(1.0, sv[0]):
+                return False
+        return True
+
+    def block(self, i, j):
+        """The m0 x m0 block Â_ij of eq. (2), with 1-based i, j as in the paper."""
+        m = self.m0
+        return self.leader_A[(i - 1) * m:i * m, (j - 1) * m:j * m]
+
+    def __repr__(self):
+        kind = "sparse" if self.is_sparse else "dense"
+        graph = "undirected" if self.is_undirected else "directed"
+        return (f"TrackingProblem(n={self.n}, m0={self.m0}, N={self.N}, m_y={self.m_y}, "
+                f"m_w={self.m_w}, p={self.p}, h={self.h}, kappa={self.kappa:.6g}, "
+                f"{graph} {kind} graph, dt={self.dt})")

@@ -1,0 +1,236 @@
+"""hinfnorm against public reference values and analytic cases.
+
+Each reference value is cited where it is used.  Values from MATLAB or
+ControlSystems.jl were computed by those tools, not by this package.
+"""
+
+import control as ct
+import numpy as np
+import pytest
+from hypothesis import given, strategies as st
+
+import hinf_tracking as ht
+from hinf_tracking.exceptions import NotLTIError, ParameterError
+
+s = ct.tf("s")
+
+
+# --- python-control, control/tests/sysnorm_test.py (values from MATLAB) -----
+def test_pythoncontrol_first_order_stable():
+    G1 = 1 / (s + 1)
+    assert ht.hinfnorm(G1)[0] == pytest.approx(1.0)
+    assert ht.hinfnorm(ct.sample_system(G1, 0.1))[0] == pytest.approx(1.0)
+
+
+def test_pythoncontrol_first_order_unstable_is_inf_where_linfnorm_is_finite():
+    G2 = 1 / (1 - s)
+    # python-control's own ct.norm(G2, 'inf') and linfnorm return 1.0 (L-inf)
+    assert ct.linfnorm(G2)[0] == pytest.approx(1.0)
+    assert ht.hinfnorm(G2)[0] == np.inf
+    assert ht.hinfnorm(ct.sample_system(G2, 0.1))[0] == np.inf
+
+
+def test_pythoncontrol_imaginary_poles():
+    G3 = 1 / (s**2 + 1)
+    norm, fpeak = ht.hinfnorm(G3)
+    assert norm == np.inf and fpeak == pytest.approx(1.0)
+    norm, fpeak = ht.hinfnorm(ct.sample_system(G3, 0.1))
+    assert norm == np.inf and fpeak == pytest.approx(1.0, rel=1e-6)
+
+
+def test_pythoncontrol_third_order_mimo():
+    A = np.array([[-1.017041847539126, -0.224182952826418, 0.042538079149249],
+                  [-0.310374015319095, -0.516461581407780, -0.119195790221750],
+                  [-1.452723568727942, 1.7995860837102088, -1.491935830615152]])
+    B = np.array([[0.312858596637428, -0.164879019209038],
+                  [-0.864879917324456, 0.627707287528727],
+                  [-0.030051296196269, 1.093265669039484]])
+    C = np.array([[1.109273297614398, 0.077359091130425, -1.113500741486764],
+                  [-0.863652821988714, -1.214117043615409, -0.006849328103348]])
+    G4 = ct.ss(A, B, C, np.zeros((2, 2)))
+    assert ht.hinfnorm(G4)[0] == pytest.approx(4.276759162964244, rel=1e-8)
+    assert ht.hinfnorm(ct.sample_system(G4, 0.1))[0] == pytest.approx(
+        4.276759162964228, rel=1e-8)
+
+
+# --- SLICOT AB13DD documentation example (doc/AB13DD.html, SLICOT-Reference) ---
+def test_slicot_ab13dd_example():
+    A = np.array([[0.0, 1.0, 0, 0, 0, 0],
+                  [-0.5, -0.0002, 0, 0, 0, 0],
+                  [0, 0, 0.0, 1.0, 0, 0],
+                  [0, 0, -1.0, -0.00002, 0, 0],
+                  [0, 0, 0, 0, 0.0, 1.0],
+                  [0, 0, 0, 0, -2.0, -0.000002]])
+    B = np.array([[1.0], [0], [1.0], [0], [1.0], [0]])
+    C = np.array([[1.0, 0, 1.0, 0, 1.0, 0]])
+    norm, fpeak = ht.hinfnorm(ct.ss(A, B, C, 0), tol=1e-9)
+    # printed results: 0.5000000001D+06 and 0.1414213562D+01
+    assert norm == pytest.approx(0.5000000001e6, rel=1e-8)
+    assert fpeak == pytest.approx(0.1414213562e1, rel=1e-8)
+
+
+# --- ControlSystems.jl, test/test_linalg.jl ("Test Hinfinity norm computations") ---
+a_3 = np.array([[-0.81, 0.47, -0.43, 1.58, 0.25, -0.40, 0.92],
+                [-0.61, -1.89, 0.80, -1.59, 2.01, 0.98, -0.90],
+                [0.50, -1.18, -2.12, -1.56, -1.14, 0.14, -0.87],
+                [-1.28, 2.12, 0.47, -1.16, 3.65, -1.23, -1.26],
+                [-0.24, -0.08, 1.58, -3.58, -1.26, 1.72, -2.59],
+                [1.28, -0.96, -1.28, -0.57, -2.43, -2.43, -0.36],
+                [-0.16, 1.53, -0.99, 1.47, 0.61, -2.22, -3.27]])
+b_3 = np.array([[0.49, -0.80, 0.10], [-0.18, 0.70, 0.72], [0.00, 0.83, 2.58],
+                [1.42, 0.00, 0.00], [0.00, 0.22, 0.19], [0.00, 0.00, -0.08],
+                [0.00, -1.15, -1.93]])
+c_3 = np.array([[0.00, 0.84, 0.10, 0.30, 0.49, 1.71, 0.00],
+                [-1.79, -0.89, -0.54, -0.60, 0.74, -0.19, 0.00]])
+d_3 = np.array([[1.36, 0.96, 1.44], [-1.07, 0.00, -1.96]])
+
+
+@pytest.mark.parametrize("sys, ref_norm, ref_peak", [
+    (ct.ss(-1, 1, 1, 0), 1.0, 0.0),
+    (ct.ss(-1, 1, 1, 1), 2.0, 0.0),
+    (ct.ss([], [], [], 1.5), 1.5, 0.0),
+    (ct.ss(a_3, b_3, c_3, d_3), 4.899135403568278, 6.112977387441163),
+    (ct.ss([[0, 1], [-1, -1]], [[0], [1]], [[1, 0]], 0), 2 / np.sqrt(3), 1 / np.sqrt(2)),
+    (ct.ss(0.8, 1, 1, 0, 1), 5.0, 0.0),
+    (ct.ss(-0.8, 1, 1, 0, 1), 5.0, np.pi),
+    (ct.ss([[0.2, -0.8], [-0.8, 0.07]], [[1, 0], [0, 2]], [[1, 0]], [[0, 0]], 0.005),
+     17.794697451669421, 0.0),
+    (ct.ss([], [], [], [[0.704473, 1.56483], [-1.6661, -2.16041]], 0.07),
+     3.205246234285972, 0.0),
+    (ct.ss([], [], [], [[-0.78593, -1.2707], [0.2638, -1.13143]]), 1.760164138376307, 0.0),
+])
+def test_controlsystems_jl_reference(sys, ref_norm, ref_peak):
+    norm, fpeak = ht.hinfnorm(sys, tol=1e-12)
+    assert norm == pytest.approx(ref_norm, rel=1e-9)
+    assert fpeak == pytest.approx(ref_peak, rel=1e-5, abs=1e-6)
+
+
+def test_controlsystems_jl_transfer_functions():
+    z = ct.tf([1, 0], [1], 0.05)
+    D_311 = z**3 / ((z + 0.5) * (z**2 - 1.4 * z + 0.72801))
+    norm, fpeak = ht.hinfnorm(D_311, tol=1e-12)
+    assert norm == pytest.approx(4.458729529942810, rel=1e-9)
+    assert fpeak == pytest.approx(11.878021287349698, rel=1e-6)
+    omega0, Q = 52.0, 10
+    biquad = (s / (Q * omega0)) / ((s / omega0) ** 2 + s / (Q * omega0) + 1)
+    norm, fpeak = ht.hinfnorm(biquad, tol=1e-12)
+    assert norm == pytest.approx(1.0, rel=1e-9) and fpeak == pytest.approx(52.0, rel=1e-6)
+    C_22tf = ct.combine_tf([[ct.tf([0], [1], 0), ct.tf([3, 0], [1, 1, 10])],
+                            [ct.tf([1, 1], [1, 5]), ct.tf([2], [1, 6])]])
+    norm, fpeak = ht.hinfnorm(C_22tf, tol=1e-12)
+    assert norm == pytest.approx(3.014974550173459, rel=1e-9)
+    assert fpeak == pytest.approx(3.162123338668049, rel=1e-6)
+
+
+def test_controlsystems_jl_unstable_and_boundary():
+    D_422 = ct.ss([[-0.08, 0.83, 0, 0], [-0.83, -0.08, 0, 0], [0, 0, -0.7, 9.0],
+                   [0, 0, -9.0, -0.7]], [[1, 1], [0, 0], [1, -1], [0, 0]],
+                  [[0.4, 0, 0.4, 0], [0.6, 0, 1.0, 0]], [[0.3, 0], [0, -0.15]], 0.2)
+    norm, fpeak = ht.hinfnorm(D_422)
+    assert norm == np.inf and np.isnan(fpeak)
+    assert ct.linfnorm(D_422)[0] == pytest.approx(3.360351099392252, rel=1e-9)
+    assert ht.hinfnorm(ct.ss(2, 3, 1, 1, 1))[0] == np.inf          # unstable dt
+    norm, fpeak = ht.hinfnorm(ct.ss(1, 1, 1, 0, 1))               # pole at z = 1
+    assert norm == np.inf and fpeak == 0.0
+    norm, fpeak = ht.hinfnorm(ct.ss(0.0, 1, 1, 0))                 # integrator
+    assert norm == np.inf and fpeak == 0.0
+    assert ht.hinfnorm(ct.ss([[-1, 1], [0, 1]], [[0], [1]], [[1, 0]], 0))[0] == np.inf
+
+
+# --- analytic cases -----------------------------------------------------------
+@pytest.mark.parametrize("dt", [True, 0.1])
+@pytest.mark.parametrize("pole", [0.7, -0.7])
+def test_first_order_discrete(pole, dt):
+    b = 2.0
+    norm, fpeak = ht.hinfnorm(ct.ss(pole, b, 1, 0, dt))
+    # |b / (e^{jθ} - p)| peaks at θ = 0 for p > 0 and at θ = π for p < 0
+    assert norm == pytest.approx(b / (1 - abs(pole)), rel=1e-10)
+    step = 1.0 if dt is True else dt
+    assert fpeak == pytest.approx((0.0 if pole > 0 else np.pi) / step, abs=1e-8)
+
+
+def test_lightly_damped_resonance():
+    zeta, wn = 0.01, 3.0
+    G = ct.tf([wn**2], [1, 2 * zeta * wn, wn**2])
+    norm, fpeak = ht.hinfnorm(G)
+    assert norm == pytest.approx(1 / (2 * zeta * np.sqrt(1 - zeta**2)), rel=1e-9)
+    assert fpeak == pytest.approx(wn * np.sqrt(1 - 2 * zeta**2), rel=1e-7)
+
+
+def test_hidden_unstable_mode_gives_inf():
+    # transfer function 1/(s+1), but an uncontrollable mode at s = +2
+    sys = ct.ss(np.diag([-1.0, 2.0]), [[1.0], [0.0]], [[1.0, 1.0]], 0)
+    assert ct.linfnorm(sys)[0] == pytest.approx(1.0)
+    assert ht.hinfnorm(sys)[0] == np.inf
+    sysd = ct.ss(np.diag([0.5, 1.5]), [[1.0], [0.0]], [[1.0, 1.0]], 0, True)
+    assert ht.hinfnorm(sysd)[0] == np.inf
+
+
+def test_feedthrough_peak_at_infinity():
+    norm, fpeak = ht.hinfnorm(ct.tf([1, 0.1], [1, 1]))   # rises to 1 as ω -> inf
+    assert norm == pytest.approx(1.0, rel=1e-9)
+    assert fpeak == np.inf
+
+
+def test_zero_inputs_or_outputs():
+    from hinf_tracking.norms import hinfnorm_abcd
+
+    assert hinfnorm_abcd([[-1.0]], np.zeros((1, 0)), [[1.0]], np.zeros((1, 0)), 0) \
+        == (0.0, 0.0)
+    sys = ct.ss(np.array([[0.5]]), [[0.0]], [[1.0]], [[0.0]], True)
+    assert ht.hinfnorm(sys) == (0.0, 0.0)
+
+
+def test_list_gives_arrays():
+    norms, fpeaks = ht.hinfnorm([ct.ss(0.5, 1, 1, 0, True), ct.ss(2.0, 1, 1, 0, True)])
+    assert isinstance(norms, np.ndarray) and norms.shape == (2,)
+    assert norms[0] == pytest.approx(2.0) and norms[1] == np.inf
+    assert fpeaks.shape == (2,)
+
+
+@pytest.mark.parametrize("bad", [np.eye(2), "sys", None, 3.0])
+def test_not_lti(bad):
+    with pytest.raises(NotLTIError, match="LTI"):
+        ht.hinfnorm(bad)
+
+
+def test_bad_tol():
+    with pytest.raises(ParameterError, match="tol"):
+        ht.hinfnorm(ct.ss(0.5, 1, 1, 0, True), tol=2.0)
+
+
+def test_boundary_tolerance_is_documented_constant():
+    eps = ht.STABILITY_TOL
+    inside = ct.ss(1 - 10 * eps, 1, 1, 0, True)
+    on = ct.ss(1 - 0.1 * eps, 1, 1, 0, True)
+    assert np.isfinite(ht.hinfnorm(inside)[0])
+    assert ht.hinfnorm(on)[0] == np.inf
+    assert np.isfinite(ht.hinfnorm(on, stability_tol=0.0)[0])
+
+
+# --- frequency-grid lower bound ------------------------------------------------
+@given(seed=st.integers(0, 2**31 - 1), dtime=st.booleans())
+def test_grid_lower_bound(seed, dtime):
+    rng = np.random.default_rng(seed)
+    n, m, p = rng.integers(1, 5), rng.integers(1, 3), rng.integers(1, 3)
+    A = rng.standard_normal((n, n))
+    if dtime:
+        A *= 0.95 / max(np.max(np.abs(np.linalg.eigvals(A))), 1e-3)
+        w = np.linspace(0, np.pi, 4001)
+        zs = np.exp(1j * w)
+    else:
+        A -= (np.max(np.linalg.eigvals(A).real) + 0.1) * np.eye(n)
+        w = np.concatenate([[0], np.logspace(-3, 3, 4000)])
+        zs = 1j * w
+    B = rng.standard_normal((n, m))
+    C = rng.standard_normal((p, n))
+    D = rng.standard_normal((p, m)) * rng.integers(0, 2)
+    sys = ct.ss(A, B, C, D, True if dtime else 0)
+    norm, fpeak = ht.hinfnorm(sys)
+    grid = max(np.linalg.norm(C @ np.linalg.solve(z * np.eye(n) - A, B) + D, 2) for z in zs)
+    assert grid <= norm * (1 + 1e-8)
+    # the reported peak frequency attains the norm
+    if np.isfinite(fpeak):
+        zp = np.exp(1j * fpeak) if dtime else 1j * fpeak
+        at_peak = np.linalg.norm(C @ np.linalg.solve(zp * np.eye(n) - A, B) + D, 2)
+        assert at_peak == pytest.approx(norm, rel=1e-6)
