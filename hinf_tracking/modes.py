@@ -12,9 +12,10 @@ mode norm (Theorem 1).  Every function here works for any gain F of shape
 
 For a directed follower graph (``require_undirected=False``) the λ_i may be
 complex; the mode for a complex λ is returned as its *real* realisation of
-order ``2*n*m0``, ``[[Re A, -Im A], [Im A, Re A]]``, which is (complex-)similar
-to ``diag(G_λ(z), conj(G_λ(conj z)))`` and so has the same H∞ norm and the same
-stability as the complex mode.  On such graphs Theorem 1 does not hold: the
+order ``2*n*m0`` (and twice the inputs and outputs): ``[[Re A, -Im A], [Im A,
+Re A]]`` with ``B`` and ``C`` repeated block-diagonally.  By a unitary change of
+state, input and output coordinates it is ``diag(G_λ(z), conj(G_λ(conj z)))``,
+so it has the same H∞ norm and the same stability as the complex mode.  On such graphs Theorem 1 does not hold: the
 largest mode norm is in general *not* the network norm.
 """
 
@@ -40,8 +41,8 @@ def mode_matrix(problem, F, lam):
 def _realify(A, B, C):
     Ar, Ai = A.real, A.imag
     Ab = np.block([[Ar, -Ai], [Ai, Ar]])
-    Bb = np.vstack([B, np.zeros_like(B)])
-    Cb = np.hstack([C, np.zeros_like(C)])
+    Bb = np.block([[B, np.zeros_like(B)], [np.zeros_like(B), B]])
+    Cb = np.block([[C, np.zeros_like(C)], [np.zeros_like(C), C]])
     return Ab, Bb, Cb
 
 
