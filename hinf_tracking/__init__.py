@@ -24,3 +24,11 @@ __all__ = [
     "mode_norms", "norm_vs_lambda", "NetworkClosedLoop", "Agreement",
     "exceptions", "topology",
 ] + exceptions.__all__
+
+from .synthesis import Design, synthesize  # noqa: E402
+
+__all__ += ["Design", "synthesize"]
+
+from .tuning import tune  # noqa: E402
+
+__all__ += ["tune"]

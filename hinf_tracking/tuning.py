@@ -1,0 +1,212 @@
+"""Structured tuning: minimise the exact network H∞ norm over the gain F.
+
+``tune`` minimises ``f(F) = max_i ‖T_i(F)‖∞``, the exact H∞ norm of the
+network (Theorem 1), over the protocol's only free parameter F, starting from
+any stabilising gain (typically an LMI design).  f is nonsmooth (a max of
+norms, each a max over frequency), so the search is
+
+1. BFGS with the analytic subgradient of the active mode at its peak
+   frequency (nonsmooth BFGS in the sense of Lewis and Overton [1]_), then
+2. a Nelder-Mead polish from the best point found (derivative-free, robust at
+   kinks where the active mode or the peak frequency switches).
+
+Every evaluation uses SLICOT AB13DD on every distinct mode; the best point ever
+evaluated is returned, so the result is never worse than F0.  The exact norms
+of the result are its certificate.
+
+Gradient of one mode's norm: with ``R = (zI - A_i)⁻¹`` at the peak
+``z = e^{jθ}``, top singular pair ``G(z) v = σ u`` and
+``dA_i = -(1-λ_i) dF C̃``,
+``∂σ/∂F = -(1-λ_i) Re(C̃ R B̂ω v uᴴ C R)ᵀ``.
+
+References
+----------
+.. [1] A. S. Lewis and M. L. Overton, "Nonsmooth optimization via quasi-Newton
+   methods", Math. Programming 141, 135-163, 2013.
+"""
+
+import time
+
+import numpy as np
+import scipy.optimize as opt
+
+from ._validation import as_gain, as_positive_int
+from .exceptions import InfeasibleError, ParameterError, TheoremNotApplicableError
+from .modes import unique_eigenvalues, _norms_for
+from .synthesis import Design
+from .norms import STABILITY_TOL
+
+__all__ = ["tune", "network_norm_and_gradient"]
+
+
+def _dt(problem):
+    return 1.0 if problem.dt is True else float(problem.dt)
+
+
+def network_norm_and_gradient(problem, F, lams=None, tol=1e-10):
+    """Exact ``max_i ‖T_i(F)‖∞`` and its subgradient with respect to F.
+
+    Returns
+    -------
+    value : float
+        inf when some mode is unstable (the gradient is then None).
+    grad : ndarray or None
+        Same shape as F.
+    """
+    F = np.asarray(F, dtype=float).reshape(problem.order, problem.m_y)
+    if lams is None:
+        lams, _ = unique_eigenvalues(problem.eigenvalues)
+    FC = F @ problem.C_tilde
+    norms, fpeaks = _norms_for(problem, FC, lams, tol, progress=False)
+    k = int(np.argmax(norms))
+    value = float(norms[k])
+    if not np.isfinite(value):
+        return value, None
+    lam = lams[k]
+    A = problem.leader_A - (1.0 - lam) * FC
+    theta = fpeaks[k] * _dt(problem) if np.isfinite(fpeaks[k]) else np.pi
+    z = np.exp(1j * theta)
+    R = np.linalg.inv(z * np.eye(problem.order) - A)
+    Gz = problem.C @ R @ problem.B_hat_w
+    U, _, Vh = np.linalg.svd(Gz)
+    u, v = U[:, :1], Vh[:1, :].conj().T
+    X = problem.C_tilde @ R @ problem.B_hat_w @ v @ u.conj().T @ problem.C @ R
+    grad = -(1.0 - lam) * np.real(X).T
+    return value, grad
+
+
+def _spectral_radius(problem, F, lams):
+    FC = F @ problem.C_tilde
+    stacks = (problem.leader_A - FC)[None] + lams[:, None, None] * FC[None]
+    return float(np.max(np.abs(np.linalg.eigvals(stacks))))
+
+
+def tune(problem, F0, *, maxiter=200, tol=1e-10, polish=True, radius_max="F0"):
+    """Minimise the exact network H∞ norm over F, starting from F0.
+
+    Parameters
+    ----------
+    problem : TrackingProblem
+        With an undirected follower graph (the objective uses Theorem 1).
+    F0 : array_like, shape (n*m0, m_y)
+        Starting gain, e.g. ``synthesize(problem).F``.  If it does not
+        stabilise every mode, the spectral radius is reduced first.
+    maxiter : int, optional
+        Iterations of each stage.
+    tol : float, optional
+        AB13DD's relative accuracy.
+    polish : bool, optional
+        Run the Nelder-Mead stage after BFGS.
+    radius_max : "F0", float or None, optional
+        Upper bound on the largest spectral radius over the modes, i.e. on
+        the slowest decay rate of the tracking error.  The H∞ norm alone is
+        blind to modes that the disturbance does not excite (on the paper's
+        example the leader's integrators): without a bound the search drives
+        them towards the unit circle, so that tracking takes forever while
+        ‖T_ωe‖∞ barely improves.  "F0" (default) keeps the result at least as
+        fast as F0; a float sets the bound; None only requires stability.
+
+    Returns
+    -------
+    Design
+        ``method="tune"``; ``gamma`` and ``achieved_gamma`` are the exact
+        network norm of the returned F, never larger than that of F0.
+
+    Raises
+    ------
+    TheoremNotApplicableError
+        A directed follower graph.
+    InfeasibleError
+        F0 is not stabilising and no stabilising gain was found from it.
+
+    Examples
+    --------
+    >>> import hinf_tracking as ht
+    >>> prob = ht.paper_example()
+    >>> d = ht.tune(prob, ht.PAPER_PRINTED["F"], maxiter=20)
+    >>> bool(d.achieved_gamma <= ht.NetworkClosedLoop(prob, ht.PAPER_PRINTED["F"]).hinfnorm()[0])
+    True
+    """
+    if not problem.is_undirected:
+        raise TheoremNotApplicableError(
+            "tune minimises the largest mode norm, which is the network norm only on "
+            "an undirected follower graph (Theorem 1)")
+    F0 = as_gain(F0, problem, "F0")
+    maxiter = as_positive_int(maxiter, "maxiter")
+    t0 = time.perf_counter()
+    lams, _ = unique_eigenvalues(problem.eigenvalues)
+    shape = F0.shape
+    best = {"f": np.inf, "x": F0.ravel().copy()}
+    evals = [0]
+    rho0 = _spectral_radius(problem, F0, lams)
+    if radius_max == "F0":
+        rmax = rho0 if rho0 < 1.0 else 1.0
+    elif radius_max is None:
+        rmax = 1.0
+    else:
+        rmax = float(radius_max)
+        if not 0 < rmax <= 1:
+            raise ParameterError(f"radius_max must be in (0, 1], 'F0' or None; got "
+                                 f"{radius_max!r}")
+
+    def evaluate(x):
+        evals[0] += 1
+        F = x.reshape(shape)
+        if _spectral_radius(problem, F, lams) > rmax:
+            return np.inf, None
+        return network_norm_and_gradient(problem, F, lams, tol)
+
+    def f_only(x):
+        val, _ = evaluate(x)
+        if val < best["f"]:
+            best.update(f=val, x=x.copy())
+        return val
+
+    def f_and_g(x):
+        val, grad = evaluate(x)
+        if val < best["f"]:
+            best.update(f=val, x=x.copy())
+        if not np.isfinite(val):
+            return 1e12, np.zeros_like(x)
+        return val, grad.ravel()
+
+    f0, _ = network_norm_and_gradient(problem, F0, lams, tol)
+    f_only(F0.ravel())
+    x = F0.ravel()
+    stages = []
+    if not np.isfinite(f0):
+        res = opt.minimize(lambda y: _spectral_radius(problem, y.reshape(shape), lams),
+                           x, method="Nelder-Mead",
+                           options={"maxiter": 50 * maxiter, "xatol": 1e-10,
+                                    "fatol": 1e-12})
+        stages.append(f"stabilise: spectral radius {res.fun:.6g}")
+        rmax = 1.0 if radius_max == "F0" else rmax
+        if res.fun >= min(rmax, 1.0 - STABILITY_TOL):
+            raise InfeasibleError("F0 does not stabilise the modes and no stabilising "
+                                  "gain was found from it", status=stages[-1],
+                                  hint="start from an LMI design: synthesize(problem).F")
+        x = res.x
+        f_only(x)
+    with np.errstate(all="ignore"):
+        res = opt.minimize(f_and_g, best["x"], jac=True, method="BFGS",
+                           options={"maxiter": maxiter, "gtol": 1e-10})
+    stages.append(f"BFGS: {res.nit} iterations")
+    if polish:
+        scale = np.maximum(np.abs(best["x"]), 1e-3)
+        simplex = np.vstack([best["x"]] + [best["x"] + 0.05 * scale[i] * np.eye(x.size)[i]
+                                           for i in range(x.size)])
+        res = opt.minimize(f_only, best["x"], method="Nelder-Mead",
+                           options={"maxiter": maxiter * x.size, "xatol": 1e-9,
+                                    "fatol": 1e-12, "initial_simplex": simplex})
+        stages.append(f"Nelder-Mead: {res.nit} iterations")
+    F = best["x"].reshape(shape)
+    norms, _ = _norms_for(problem, F @ problem.C_tilde, np.asarray(problem.eigenvalues),
+                          tol, progress=False)
+    gamma = float(np.max(norms))
+    status = (f"tuned from {f0:.6g} to {gamma:.6g} in {evals[0]} evaluations, "
+              f"spectral radius <= {rmax:.6g} ("
+              + "; ".join(stages) + ")")
+    return Design(problem, F, gamma, "tune", status, norms,
+                  solve_time=time.perf_counter() - t0, iterations=evals[0],
+                  details={"F0": F0, "f0": f0, "radius_max": rmax,
+                           "spectral_radius": _spectral_radius(problem, F, lams)})

@@ -1,0 +1,66 @@
+"""tune: exact-norm local optimisation that never returns a worse gain."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import hinf_tracking as ht
+from hinf_tracking.exceptions import InfeasibleError, ParameterError
+from hinf_tracking.tuning import network_norm_and_gradient
+
+from conftest import leader_problem
+from test_synthesis import independent_mode_norms
+from test_topology import undirected_graphs
+
+
+def test_gradient_matches_finite_differences(paper, paper_F):
+    val, grad = network_norm_and_gradient(paper, paper_F)
+    fd = np.zeros_like(paper_F)
+    h = 1e-7
+    for i in range(paper_F.size):
+        E = np.zeros_like(paper_F)
+        E.flat[i] = h
+        fd.flat[i] = (network_norm_and_gradient(paper, paper_F + E)[0]
+                      - network_norm_and_gradient(paper, paper_F - E)[0]) / (2 * h)
+    np.testing.assert_allclose(grad, fd, rtol=1e-4, atol=1e-6)
+
+
+def test_tune_improves_paper_gain_and_keeps_decay_rate(paper, paper_F):
+    start = np.max(independent_mode_norms(paper, paper_F))
+    d = ht.tune(paper, paper_F)
+    norms = independent_mode_norms(paper, d.F)
+    assert np.max(norms) == pytest.approx(d.achieved_gamma, rel=1e-8)
+    assert d.achieved_gamma < start
+    assert d.details["spectral_radius"] <= d.details["radius_max"] + 1e-12
+
+
+def test_tune_from_unstable_start_stabilises_first(paper):
+    d = ht.tune(paper, np.array([[0.0], [0.0], [-0.1]]), radius_max=None)
+    assert np.all(np.isfinite(independent_mode_norms(paper, d.F)))
+
+
+def test_tune_bad_radius(paper, paper_F):
+    with pytest.raises(ParameterError, match="radius_max"):
+        ht.tune(paper, paper_F, radius_max=2.0)
+
+
+def test_tune_hopeless_start():
+    Ah = np.diag([1.2, 1.0, 0.5])
+    prob = ht.TrackingProblem(Ah, 1, [[0.5]], [[1.0]], np.array([[0, 0], [1.0, 0]]),
+                              [[1.0]], np.eye(3), h=0.2)
+    with pytest.raises(InfeasibleError):
+        ht.tune(prob, np.zeros((3, 1)), maxiter=5)
+
+
+@settings(max_examples=5)
+@given(undirected_graphs(max_followers=6), st.integers(0, 2**31 - 1))
+def test_tune_never_worse_than_start(graph, seed):
+    A, h = graph
+    prob = leader_problem(A, h=h)
+    rng = np.random.default_rng(seed)
+    F0 = np.array(ht.PAPER_PRINTED["F"]) * (1 + 0.3 * rng.standard_normal((3, 1)))
+    start = np.max(independent_mode_norms(prob, F0))
+    d = ht.tune(prob, F0, maxiter=30)
+    assert d.achieved_gamma <= start
+    assert np.max(independent_mode_norms(prob, d.F)) == pytest.approx(d.achieved_gamma,
+                                                                      rel=1e-8)
