@@ -32,3 +32,7 @@ __all__ += ["Design", "synthesize"]
 from .tuning import tune  # noqa: E402
 
 __all__ += ["tune"]
+
+from .simulate import Simulation, paper_disturbance, simulate  # noqa: E402
+
+__all__ += ["Simulation", "paper_disturbance", "simulate"]
