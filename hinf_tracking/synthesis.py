@@ -119,6 +119,15 @@ class Design:
         else:
             self.p_norm = self.p_cond = None
 
+    @property
+    def spectral_radius(self):
+        """Largest spectral radius over the modes: the slowest decay rate of the
+        tracking error (the H∞ norm does not see modes that ω does not excite)."""
+        lams = np.real(self.problem.eigenvalues)
+        FC = self.F @ self.problem.C_tilde
+        stacks = (self.problem.leader_A - FC)[None] + lams[:, None, None] * FC[None]
+        return float(np.max(np.abs(np.linalg.eigvals(stacks))))
+
     def summary(self):
         """A dict of the headline numbers (JSON-friendly)."""
         return {"method": self.method, "gamma": self.gamma,
@@ -127,6 +136,7 @@ class Design:
                 "p_cond": self.p_cond, "p_max": self.p_max,
                 "lmi_margin": self.lmi_margin, "solve_time": self.solve_time,
                 "iterations": self.iterations,
+                "spectral_radius": self.spectral_radius,
                 "mode_norms": self.mode_norms.tolist()}
 
     def __repr__(self):

@@ -1,0 +1,284 @@
+"""The ``hinf-tracking`` command (also ``python -m hinf_tracking``).
+
+``hinf-tracking example [--out DIR]`` reproduces the paper's Section IV;
+``hinf-tracking design SPEC [--out DIR]`` runs the same pipeline on a TOML or
+JSON spec (schema in :mod:`hinf_tracking.spec` and the README).  Both print a
+table, and write PNG figures, ``results.json`` and ``mode_norms.csv`` to DIR.
+
+Exit status: 0 on success, 2 for a bad spec or bad arguments (one paragraph,
+no traceback, nothing written), 1 when the design itself fails (for example
+an infeasible LMI).
+"""
+
+import argparse
+import csv
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+from .exceptions import HinfTrackingError, InfeasibleError, SpecError
+
+__all__ = ["main", "run_pipeline"]
+
+
+class _Progress:
+    """Stage messages on stderr with elapsed time (silent with --quiet)."""
+
+    def __init__(self, quiet, total):
+        self.quiet, self.total, self.k = quiet, total, 0
+        self.t0 = time.perf_counter()
+
+    def __call__(self, text):
+        self.k += 1
+        if not self.quiet:
+            print(f"[{self.k}/{self.total}] {text} ... "
+                  f"({time.perf_counter() - self.t0:.1f} s elapsed)", file=sys.stderr,
+                  flush=True)
+
+
+def _fmt(v, digits=4):
+    if v is None:
+        return "-"
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_fmt(x, digits) for x in np.ravel(v)) + "]"
+    if np.isinf(v):
+        return "inf"
+    return f"{v:.{digits}g}" if abs(v) >= 1e-3 or v == 0 else f"{v:.{digits}e}"
+
+
+def _table(rows, headers):
+    widths = [max(len(str(h)), *(len(str(r[i])) for r in rows)) for i, h in enumerate(headers)]
+    line = "  ".join(str(h).ljust(w) for h, w in zip(headers, widths))
+    out = [line, "  ".join("-" * w for w in widths)]
+    out += ["  ".join(str(c).ljust(w) for c, w in zip(r, widths)) for r in rows]
+    return "\n".join(out)
+
+
+def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=3000,
+                 disturbance_steps=600, theta0=None, disturbance="paper",
+                 reference_F=None, printed=None, quiet=False, figures=True):
+    """Analysis, design, simulation and figures for one problem.
+
+    Parameters
+    ----------
+    problem : TrackingProblem
+    out_dir : str
+        Created if missing; receives the PNG figures, results.json and
+        mode_norms.csv.
+    gamma, eps : float or None
+        Level and ε of the Theorem 2 feasibility run (gamma None: minimise).
+    optimise : bool
+        Also run theorem2-optimal, spectrum-optimal and tune.
+    reference_F : array_like, optional
+        A gain to evaluate beside ours (the paper's printed F for the example).
+    printed : mapping, optional
+        The paper's printed numbers, shown beside the computed ones.
+
+    Returns
+    -------
+    dict
+        Everything written to results.json.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import plots
+    from .network import NetworkClosedLoop
+    from .simulate import paper_disturbance, simulate
+    from .synthesis import synthesize
+    from .tuning import tune
+
+    progress = _Progress(quiet, 6 if optimise else 4)
+    results = {"problem": repr(problem)}
+    lines = []
+    say = lines.append
+
+    progress("analysis: κ, D̆ and its eigenvalues")
+    ev = np.real(problem.eigenvalues)
+    results.update(kappa0=problem.kappa0, kappa=problem.kappa, eigenvalues=ev.tolist(),
+                   lambda0=problem.lambda0, detectable=problem.is_detectable)
+    say("Analysis")
+    rows = [["kappa0", _fmt(problem.kappa0), ""], ["kappa", _fmt(problem.kappa), ""],
+            ["eigenvalues of D_breve", _fmt(ev),
+             _fmt(printed["eigenvalues"]) if printed else ""],
+            ["lambda0", _fmt(problem.lambda0), _fmt(printed["lambda0"]) if printed else ""],
+            ["(C_tilde, A_hat) detectable", str(problem.is_detectable), ""]]
+    say(_table(rows, ["quantity", "computed", "paper prints" if printed else ""]))
+
+    progress("Theorem 2 LMI " + (f"at gamma={_fmt(gamma)}" if gamma else "minimising gamma")
+             + (f", eps={_fmt(eps)}" if eps else ", eps optimised"))
+    design = synthesize(problem, gamma=gamma, eps=eps)
+    results["theorem2"] = design.summary()
+    results["theorem2"]["V"] = design.V.ravel().tolist()
+    say("\nTheorem 2 (LMIs (16)-(17))")
+    rows = [["LMI status", design.status, ""],
+            ["V", _fmt(design.V), _fmt(printed["V"]) if printed else ""],
+            ["F = P^-1 V", _fmt(design.F), _fmt(printed["F"]) if printed else ""],
+            ["||P||_2, cond(P)", f"{_fmt(design.p_norm)}, {_fmt(design.p_cond)}", ""],
+            ["certified gamma", _fmt(design.gamma), ""]]
+    say(_table(rows, ["quantity", "computed", "paper prints" if printed else ""]))
+
+    gains = [("our F (Theorem 2)", design.F)]
+    if reference_F is not None:
+        gains.insert(0, ("paper's printed F", np.asarray(reference_F, float)))
+    designs = [design]
+    if optimise:
+        progress("optimal designs: theorem2 (bisection), spectrum, tune")
+        runs = [("spectrum optimal", lambda: synthesize(problem, method="spectrum"))]
+        if gamma is not None:          # otherwise the first design already is optimal
+            runs.insert(0, ("theorem2 optimal", lambda: synthesize(problem)))
+        for label, fn in runs:
+            try:
+                d = fn()
+            except InfeasibleError as exc:
+                say(f"\n{label}: infeasible ({exc})")
+                continue
+            designs.append(d)
+            gains.append((label, d.F))
+        best = min(designs, key=lambda d: d.achieved_gamma)
+        t = tune(problem, best.F)
+        designs.append(t)
+        gains.append(("tuned", t.F))
+        results["designs"] = [d.summary() for d in designs]
+        say("\nDesigns (certified gamma: what the method proves; achieved: exact norm)")
+        rows = [[d.method + (" (gamma fixed)" if i == 0 and gamma is not None else ""),
+                 _fmt(d.gamma),
+                 _fmt(d.achieved_gamma), _fmt(d.spectral_radius, 6), f"{d.solve_time:.3f}",
+                 _fmt(d.F)] for i, d in enumerate(designs)]
+        say(_table(rows, ["method", "certified gamma", "achieved gamma",
+                          "spectral radius", "time (s)", "F"]))
+
+    progress("per-mode and network H∞ norms")
+    say("\nH-infinity norms (per mode in the order of the eigenvalues; network direct)")
+    rows, norm_rows = [], []
+    for label, F in gains:
+        net = NetworkClosedLoop(problem, F)
+        norms, _ = net.mode_norms()
+        direct = (net.hinfnorm("direct")[0] if problem.n_followers * problem.order <= 600
+                  else None)
+        rows.append([label, _fmt(norms), _fmt(np.max(norms)), _fmt(direct)])
+        norm_rows.append((label, norms))
+    say(_table(rows, ["gain", "mode norms", "max over modes", "network (direct)"]))
+    results["norms"] = {label: norms.tolist() for label, norms in norm_rows}
+
+    progress("agent-level simulations")
+    theta0 = np.ones(problem.order) if theta0 is None else np.asarray(theta0, float)
+    F = design.F
+    sim0 = simulate(problem, F, steps, theta0)
+    w = paper_disturbance(problem, disturbance_steps) if disturbance == "paper" else None
+    simw = simulate(problem, F, disturbance_steps, np.zeros(problem.order), disturbance=w)
+    achieved = design.achieved_gamma
+    ratio = (float(np.sqrt(simw.energy_e[-1] / simw.energy_w[-1]))
+             if simw.energy_w[-1] > 0 else None)
+    results["simulation"] = {
+        "theta0": theta0.tolist(), "steps": steps,
+        "tracking_error_initial": float(sim0.tracking_error[0]),
+        "tracking_error_final": float(sim0.tracking_error[-1]),
+        "disturbance_steps": disturbance_steps,
+        "energy_e": float(simw.energy_e[-1]), "energy_w": float(simw.energy_w[-1]),
+        "sqrt_energy_ratio": ratio, "achieved_gamma": achieved,
+        "certified_gamma": design.gamma}
+    say("\nSimulation (our Theorem 2 F)")
+    rows = [["E(0) -> E(%d), no disturbance" % steps,
+             f"{_fmt(sim0.tracking_error[0])} -> {_fmt(sim0.tracking_error[-1])}"],
+            ["sqrt(sum|e|^2 / sum|w|^2), paper's disturbance", _fmt(ratio)],
+            ["exact network norm (bound on that ratio)", _fmt(achieved)],
+            ["certified gamma", _fmt(design.gamma)]]
+    say(_table(rows, ["quantity", "value"]))
+
+    os.makedirs(out_dir, exist_ok=True)
+    written = []
+    if figures:
+        progress("figures")
+        figs = {f"fig{1 + s}_theta{s}.png": plots.plot_states(sim0, s)
+                for s in range(1, problem.n + 1)}
+        figs[f"fig{problem.n + 2}_tracking_error.png"] = plots.plot_tracking_error(sim0)
+        figs[f"fig{problem.n + 3}_energy.png"] = plots.plot_energy(simw, achieved)
+        figs["mode_sigmas.png"] = plots.plot_mode_sigmas(problem, F, gamma=design.gamma)
+        figs["norm_vs_lambda.png"] = plots.plot_norm_vs_lambda(problem, F)
+        for name, fig in figs.items():
+            path = os.path.join(out_dir, name)
+            fig.savefig(path, dpi=110, bbox_inches="tight")
+            plt.close(fig)
+            written.append(path)
+    with open(os.path.join(out_dir, "results.json"), "w") as fh:
+        json.dump(results, fh, indent=2, default=float)
+    with open(os.path.join(out_dir, "mode_norms.csv"), "w", newline="") as fh:
+        wr = csv.writer(fh)
+        wr.writerow(["gain", *[f"lambda={x:.6g}" for x in ev]])
+        for label, norms in norm_rows:
+            wr.writerow([label, *[f"{x:.10g}" for x in norms]])
+    written += [os.path.join(out_dir, "results.json"), os.path.join(out_dir, "mode_norms.csv")]
+    say("\nWrote " + ", ".join(written))
+    print("\n".join(lines))
+    return results
+
+
+def _parser():
+    p = argparse.ArgumentParser(
+        prog="hinf-tracking",
+        description="Distributed H-infinity leader-following tracking (Wen & Ugrinovskii, "
+                    "CDC 2013): analysis, LMI design, simulation and figures.")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    ex = sub.add_parser("example", help="reproduce the paper's Section IV example",
+                        description="Reproduce Section IV: kappa, the eigenvalues of "
+                        "D_breve, the Theorem 2 LMI at gamma=1, eps=0.25, the per-mode and "
+                        "network norms of the paper's printed F and of ours, the optimal "
+                        "designs, the simulations and the paper's figures.")
+    de = sub.add_parser("design", help="run the pipeline on a TOML or JSON spec",
+                        description="Run the same pipeline on a user's problem. The spec "
+                        "schema is documented in the README ('Design specs') and in "
+                        "examples/ring6.toml.")
+    de.add_argument("spec", help="path to a .toml or .json spec file")
+    for sp_ in (ex, de):
+        sp_.add_argument("--out", default="hinf_tracking_out", metavar="DIR",
+                         help="output directory for figures, results.json and "
+                              "mode_norms.csv (default: ./hinf_tracking_out)")
+        sp_.add_argument("--quiet", action="store_true", help="no progress messages")
+        sp_.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+        sp_.add_argument("--no-optimise", action="store_true",
+                         help="skip the optimal designs and tuning")
+    return p
+
+
+def main(argv=None):
+    """Entry point of the ``hinf-tracking`` console script."""
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "example":
+            from .examples import PAPER_PRINTED, paper_example
+
+            problem = paper_example()
+            run_pipeline(problem, args.out, gamma=PAPER_PRINTED["gamma"],
+                         eps=PAPER_PRINTED["eps"], optimise=not args.no_optimise,
+                         reference_F=PAPER_PRINTED["F"], printed=PAPER_PRINTED,
+                         quiet=args.quiet, figures=not args.no_figures)
+        else:
+            from .spec import load_spec, problem_from_spec
+
+            problem, opts = problem_from_spec(load_spec(args.spec))
+            run_pipeline(problem, args.out, gamma=opts.gamma, eps=opts.eps,
+                         optimise=opts.optimise and not args.no_optimise,
+                         steps=opts.steps, disturbance_steps=opts.disturbance_steps,
+                         theta0=opts.theta0, disturbance=opts.disturbance,
+                         quiet=args.quiet, figures=not args.no_figures)
+    except SpecError as exc:
+        print(f"hinf-tracking: invalid spec {args.spec!r}: {exc}. Nothing was written.",
+              file=sys.stderr)
+        return 2
+    except InfeasibleError as exc:
+        print(f"hinf-tracking: design failed: {exc}", file=sys.stderr)
+        return 1
+    except HinfTrackingError as exc:
+        print(f"hinf-tracking: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
