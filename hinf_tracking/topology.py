@@ -307,11 +307,15 @@ def breve_eigenvalues(dbreve, symmetric=True, components=None):
         return ev[np.lexsort((ev.imag, ev.real))]
     if components is None or len(components) <= 1:
         return np.sort(_symmetric_eigvals(dbreve))
+    # isolated followers (pinned, no follower links) are 1x1 blocks: their
+    # eigenvalue is the diagonal entry, taken in one vectorised step
+    single = np.array([c[0] for c in components if len(c) == 1], dtype=int)
+    parts = [np.asarray(dbreve.diagonal())[single]] if single.size else []
     if sp.issparse(dbreve):
         mat = dbreve.tocsr()
-        parts = [_symmetric_eigvals(mat[c][:, c]) for c in components]
+        parts += [_symmetric_eigvals(mat[c][:, c]) for c in components if len(c) > 1]
     else:
-        parts = [_symmetric_eigvals(dbreve[np.ix_(c, c)]) for c in components]
+        parts += [_symmetric_eigvals(dbreve[np.ix_(c, c)]) for c in components if len(c) > 1]
     return np.sort(np.concatenate(parts))
 
 
