@@ -186,9 +186,14 @@ def bench_synthesis():
 
 
 def chain_leader(order):
-    """Lower-bidiagonal leader: diag from 1 to 0.5, sub-diagonal 0.5 (detectable)."""
-    A = np.diag(np.linspace(1.0, 0.5, order)) + np.diag(np.full(order - 1, 0.5), -1)
-    return A
+    """Lower-bidiagonal leader 0.5 I + 0.3 (sub-diagonal): every order is feasible.
+
+    This family times the solver as the LMI grows.  Leaders with a marginal
+    mode at the top of a long, weakly coupled chain (diag from 1 down, small
+    sub-diagonal) make Theorem 2 infeasible for every gamma from order 6 to 24
+    on, because the marginal state is seen through θ_n only as 0.3^(order-1).
+    """
+    return 0.5 * np.eye(order) + np.diag(np.full(order - 1, 0.3), -1)
 
 
 def bench_synthesis_order(orders):
@@ -196,14 +201,21 @@ def bench_synthesis_order(orders):
     for order in orders:
         prob = ht.TrackingProblem(chain_leader(order), 1, [[0.5]], [[1.0]],
                                   ht.PAPER_ADJACENCY, [[1.0]], 0.15 * np.eye(order), h=0.2)
-        t_fix, d_fix = timed(lambda: ht.synthesize(prob, gamma=50.0, eps=0.25))
-        t_opt, d_opt = timed(lambda: ht.synthesize(prob, eps=0.25, rtol=1e-2))
+        try:
+            t_opt, d_opt = timed(lambda: ht.synthesize(prob, eps=0.25, rtol=1e-2))
+        except ht.InfeasibleError as exc:
+            print(f"  n*m0 = {order:3d}: Theorem 2 infeasible ({str(exc)[:80]}...)")
+            rows.append({"order": order, "infeasible": True})
+            continue
+        g_fix = 1.2 * d_opt.gamma
+        t_fix, _ = timed(lambda: ht.synthesize(prob, gamma=g_fix, eps=0.25))
         rows.append({"order": order, "feasibility_s": t_fix, "bisection_s": t_opt,
                      "solves": d_opt.iterations, "gamma": d_opt.gamma,
                      "achieved": d_opt.achieved_gamma})
-        print(f"  n*m0 = {order:3d}: one feasibility solve {t_fix:.3f} s, "
-              f"gamma bisection {t_opt:.2f} s ({d_opt.iterations} solves), "
-              f"certified {d_opt.gamma:.4g}", flush=True)
+        print(f"  n*m0 = {order:3d}: one certified feasibility solve (gamma = "
+              f"{g_fix:.4g}) {t_fix:.3f} s, gamma bisection {t_opt:.2f} s "
+              f"({d_opt.iterations} solves), certified {d_opt.gamma:.4g}, achieved "
+              f"{d_opt.achieved_gamma:.4g}", flush=True)
     return rows
 
 

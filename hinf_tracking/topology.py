@@ -263,20 +263,29 @@ def follower_components(adjacency):
     return comps
 
 
+def _banded(block):
+    """Lower banded storage of a sparse symmetric block after reverse Cuthill-McKee,
+    or None when its bandwidth exceeds BANDED_EIG_MAX_BANDWIDTH."""
+    n = block.shape[0]
+    perm = csgraph.reverse_cuthill_mckee(block.tocsr(), symmetric_mode=True)
+    pb = block.tocsr()[perm][:, perm].tocoo()
+    bw = int(np.max(np.abs(pb.row - pb.col))) if pb.nnz else 0
+    if bw > BANDED_EIG_MAX_BANDWIDTH:
+        return None
+    band = np.zeros((bw + 1, n))           # band[k, j] = A[j + k, j]
+    low = pb.row >= pb.col
+    band[pb.row[low] - pb.col[low], pb.col[low]] = pb.data[low]
+    return band
+
+
 def _symmetric_eigvals(block):
     """Eigenvalues of a symmetric (dense or sparse) block, banded when cheap."""
     n = block.shape[0]
     if n == 1:
         return np.array([float(block[0, 0])])
     if sp.issparse(block) and n > 200:
-        perm = csgraph.reverse_cuthill_mckee(block.tocsr(), symmetric_mode=True)
-        pb = block.tocsr()[perm][:, perm].tocoo()
-        bw = int(np.max(np.abs(pb.row - pb.col))) if pb.nnz else 0
-        if bw <= BANDED_EIG_MAX_BANDWIDTH:
-            # lower banded storage: band[k, j] = A[j + k, j]
-            band = np.zeros((bw + 1, n))
-            low = pb.row >= pb.col
-            band[pb.row[low] - pb.col[low], pb.col[low]] = pb.data[low]
+        band = _banded(block)
+        if band is not None:
             return sla.eigvals_banded(band, lower=True, check_finite=False)
     dense = block.toarray() if sp.issparse(block) else np.asarray(block)
     return sla.eigvalsh(dense, check_finite=False)
@@ -322,18 +331,30 @@ def breve_eigenvalues(dbreve, symmetric=True, components=None):
 def extreme_breve_eigenvalues(dbreve, kappa, tol=1e-10):
     """(λ_min, λ_max) of a symmetric D̆ without a full eigen-decomposition.
 
-    With ``M = kappa (I - D̆) = L_f + diag(c)`` (symmetric positive definite
-    under the assumptions), ``λ_max = 1 - μ_min/κ`` and ``λ_min = 1 - μ_max/κ``.
-    ``μ_min`` comes from shift-invert Lanczos around 0 (a sparse LU of M) and
-    ``μ_max`` from plain Lanczos; no dense N x N matrix is formed.
+    No dense N x N matrix is formed.  When reverse Cuthill-McKee gives a
+    bandwidth of at most :data:`BANDED_EIG_MAX_BANDWIDTH` (paths, rings, grids
+    of moderate width...), LAPACK's banded solver computes just the two extreme
+    eigenvalues (``select='i'``).  Otherwise ARPACK's shift-invert Lanczos
+    works on ``M = κ (I - D̆) = L_f + diag(c)`` (positive definite under the
+    assumptions), with ``λ_max = 1 - μ_min/κ`` (shift 0) and
+    ``λ_min = 1 - μ_max/κ`` (shift at the Gershgorin bound ``max_i 2 deg_i``,
+    above every μ).
     """
     n = dbreve.shape[0]
     if n <= 200 or not sp.issparse(dbreve):
         ev = breve_eigenvalues(dbreve, symmetric=True)
         return float(ev[0]), float(ev[-1])
-    M = (sp.identity(n, format="csc") - dbreve.tocsc()) * kappa
-    mu_max = spla.eigsh(M, k=1, which="LA", tol=tol, return_eigenvectors=False,
-                        ncv=min(n, 40), maxiter=20 * n)[0]
+    band = _banded(dbreve)
+    if band is not None:
+        lo = sla.eig_banded(band, lower=True, eigvals_only=True, select="i",
+                            select_range=(0, 0), check_finite=False)[0]
+        hi = sla.eig_banded(band, lower=True, eigvals_only=True, select="i",
+                            select_range=(n - 1, n - 1), check_finite=False)[0]
+        return float(lo), float(hi)
+    M = ((sp.identity(n, format="csc") - dbreve.tocsc()) * kappa).tocsc()
+    bound = float(np.max(np.asarray(abs(M).sum(axis=1)).ravel())) * (1 + 1e-3) + 1e-12
+    mu_max = spla.eigsh(M, k=1, sigma=bound, which="LM", tol=tol,
+                        return_eigenvectors=False)[0]
     mu_min = spla.eigsh(M, k=1, sigma=0.0, which="LM", tol=tol,
                         return_eigenvectors=False)[0]
     return float(1.0 - mu_max / kappa), float(1.0 - mu_min / kappa)

@@ -178,3 +178,22 @@ def test_nonsquare_adjacency():
         leader_problem(np.zeros((3, 4)))
     with pytest.raises(DimensionError, match="at least one follower"):
         leader_problem(np.zeros((1, 1)))
+
+
+def test_extremes_by_lanczos_on_wide_band_graph():
+    # a random sparse graph: RCM bandwidth too large for the banded solver,
+    # so shift-invert Lanczos is used; compare with the dense spectrum
+    rng = np.random.default_rng(5)
+    n = 400
+    rows = rng.integers(1, n + 1, 3 * n)
+    cols = rng.integers(1, n + 1, 3 * n)
+    keep = rows != cols
+    A = sp.coo_matrix((np.ones(keep.sum()), (rows[keep], cols[keep])), shape=(n + 1, n + 1))
+    A = ((A + A.T) > 0).astype(float).tolil()
+    A[1:, 0] = 1.0
+    A = A.tocsr()
+    assert topology._banded(A[1:, 1:]) is None
+    prob = leader_problem(A)
+    lo, hi = prob.lambda_extremes
+    ev = np.linalg.eigvalsh(prob.D_breve.toarray())
+    assert lo == pytest.approx(ev[0], abs=1e-8) and hi == pytest.approx(ev[-1], abs=1e-8)
