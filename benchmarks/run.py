@@ -228,7 +228,7 @@ def bench_synthesis_large(nf):
     assert "eigenvalues" not in prob.__dict__       # λ0 by sparse Lanczos only
     t, d = timed(lambda: ht.synthesize(prob, eps=0.25, rtol=1e-2))
     print(f"  theorem2 (gamma minimised, eps=0.25) on {nf} followers: λ0 = {lam0:.6f} by "
-          f"sparse Lanczos in {t_lam:.2f} s; design {t:.2f} s ({d.iterations} solves, every "
+          f"the sparse extreme-eigenvalue path (no dense N x N) in {t_lam:.2f} s; design {t:.2f} s ({d.iterations} solves, every "
           f"accepted one certified by the exact norms of all modes); certified "
           f"{d.gamma:.4g}, achieved {d.achieved_gamma:.4g}")
     return {"followers": nf, "lambda0_s": t_lam, "seconds": t, "solves": d.iterations,
