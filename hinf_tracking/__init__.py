@@ -25,9 +25,9 @@ __all__ = [
     "exceptions", "topology",
 ] + exceptions.__all__
 
-from .synthesis import Design, synthesize  # noqa: E402
+from .synthesis import Design, synthesize, theorem2_certificate  # noqa: E402
 
-__all__ += ["Design", "synthesize"]
+__all__ += ["Design", "synthesize", "theorem2_certificate"]
 
 from .tuning import tune  # noqa: E402
 

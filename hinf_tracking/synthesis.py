@@ -47,6 +47,7 @@ from .exceptions import (CertificateError, InfeasibleError, NotDetectableError,
 from .modes import mode_norms
 
 __all__ = ["synthesize", "Design", "certify_theorem2", "certify_spectrum",
+           "theorem2_certificate",
            "DEFAULT_P_MAX", "CHECK_MARGIN"]
 
 #: default bound on ‖P‖₂ (Theorem 2) and on ‖P_i‖₂/γ, ‖G‖₂/γ (spectrum)
@@ -584,3 +585,67 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
                   lmi_margin=res.get("lmi_margin"),
                   solve_time=time.perf_counter() - t0,
                   iterations=res.get("iterations", 1), details=details)
+
+
+def theorem2_certificate(problem, F, gamma, eps=None, solver="cvxopt", *,
+                         p_max=DEFAULT_P_MAX, **solver_options):
+    """Search a Theorem 2 certificate for a *given* gain F.
+
+    With V = P F, LMIs (16)-(17) are linear in (P, ε): this asks whether some
+    P ≻ 0 (and ε) proves ``‖T_ωe‖∞ < γ`` for this F, as the paper's Theorem 2
+    would.  Useful to check a published gain, e.g. the paper's printed F.
+
+    Returns
+    -------
+    Design
+        ``method="theorem2"`` with the P, V = PF and ε found.
+
+    Raises
+    ------
+    InfeasibleError
+        No such P (the gain may still achieve a smaller norm: Theorem 2 is
+        only sufficient).
+
+    Examples
+    --------
+    >>> import hinf_tracking as ht
+    >>> d = ht.theorem2_certificate(ht.paper_example(), ht.PAPER_PRINTED["F"], 1.0, 0.25)
+    >>> d.gamma
+    1.0
+    """
+    import picos as pc
+
+    from ._validation import as_gain
+
+    gamma, eps, p_max, _ = _check_common(problem, gamma, eps, "theorem2", p_max, 1e-3)
+    if gamma is None:
+        raise ParameterError("gamma must be given to certify a gain")
+    F = as_gain(F, problem)
+    _check_solver(solver, solver_options)
+    t0 = time.perf_counter()
+    alg = lmi.picos_algebra()
+    n = problem.order
+    delta = _margins(p_max)
+    pp = pc.Problem()
+    P = pc.SymmetricVariable("P", n)
+    V = P * pc.Constant(F)
+    e = pc.RealVariable("eps") if eps is None else eps
+    m16, m17 = lmi.theorem2_lmis(alg, problem, P, V, e, 1.0 / gamma**2, gamma**2)
+    pp.add_constraint(m16 << -delta * np.eye(m16.shape[0]))
+    pp.add_constraint(m17 >> delta * np.eye(m17.shape[0]))
+    pp.add_constraint(P >> delta * np.eye(n))
+    pp.add_constraint(P << p_max * np.eye(n))
+    if eps is None:
+        pp.add_constraint(e >= delta)
+    pp.set_objective("find")
+    ok, status = _solve(pp, solver, solver_options)
+    if not ok:
+        raise InfeasibleError(f"no Theorem 2 certificate for this F at gamma={gamma:.6g}",
+                              status=status, hint="raise gamma or p_max, or let eps vary")
+    Pv = _value(P)
+    ev = float(e.value) if eps is None else eps
+    Vv = Pv @ F
+    _, margin, norms = certify_theorem2(problem, Pv, Vv, ev, gamma)
+    return Design(problem, F, gamma, "theorem2", status + " (given F)", norms, P=Pv, V=Vv,
+                  eps=ev, p_max=p_max, lmi_margin=margin,
+                  solve_time=time.perf_counter() - t0, iterations=1)

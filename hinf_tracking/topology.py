@@ -208,12 +208,18 @@ def check_assumptions(adjacency, require_undirected=True):
     """
     if require_undirected and not is_follower_symmetric(adjacency):
         block = _follower_block(adjacency)
-        dense = block.toarray() if sp.issparse(block) else block
-        i, j = (int(x) for x in np.argwhere(np.abs(dense - dense.T) > 0)[0])
+        if sp.issparse(block):      # find one asymmetric pair without densifying
+            diff = (block - block.T).tocoo()
+            k = int(np.argmax(np.abs(diff.data)))
+            i, j = int(diff.row[k]), int(diff.col[k])
+            a_ij, a_ji = block[i, j], block[j, i]
+        else:
+            i, j = (int(x) for x in np.argwhere(np.abs(block - block.T) > 0)[0])
+            a_ij, a_ji = block[i, j], block[j, i]
         raise DirectedGraphError(
             "follower links must be undirected (Assumption 1: adjacency[i, j] == "
             f"adjacency[j, i] for followers); got adjacency[{i + 1}, {j + 1}] = "
-            f"{dense[i, j]} but adjacency[{j + 1}, {i + 1}] = {dense[j, i]}. "
+            f"{a_ij} but adjacency[{j + 1}, {i + 1}] = {a_ji}. "
             "Pass require_undirected=False to study a directed graph (Theorem 1 "
             "then does not apply)")
     missing = unreachable_from_leader(adjacency)

@@ -209,3 +209,14 @@ def test_directed_graph_refused():
     prob = leader_problem(A, require_undirected=False)
     with pytest.raises(TheoremNotApplicableError):
         ht.synthesize(prob, gamma=1.0, eps=0.25)
+
+
+def test_paper_printed_gain_has_a_theorem2_certificate(paper, paper_F):
+    # the paper says its F comes from LMI (16) at γ = 1, ε = 0.25: some P must
+    # certify it there (V = P F); the certificate is re-checked by hand
+    d = ht.theorem2_certificate(paper, paper_F, 1.0, 0.25)
+    np.testing.assert_allclose(d.F, paper_F)
+    check_theorem2_by_hand(paper, d)
+    # Theorem 2 is only sufficient: far below the gain's true norm no P exists
+    with pytest.raises(InfeasibleError):
+        ht.theorem2_certificate(paper, paper_F, 0.6)

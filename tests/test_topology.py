@@ -158,6 +158,8 @@ def test_directed_follower_link_refused_by_default():
         leader_problem(A)
     prob = leader_problem(A, require_undirected=False)
     assert not prob.is_undirected
+    with pytest.raises(DirectedGraphError, match=r"adjacency\[2, 1\] = 1.0"):
+        leader_problem(sp.csr_matrix(A))
 
 
 @pytest.mark.parametrize("mutate, exc, text", [
