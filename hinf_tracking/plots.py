@@ -28,6 +28,16 @@ def _plt():
     return plt
 
 
+def _finish(ax, xlabel, ylabel, title, legend_size=None):
+    """Labels, title, legend and grid: the same finish on every figure."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=legend_size)
+    ax.grid(True, which="both", alpha=0.3)
+    return ax.figure
+
+
 def _time_label(dt):
     return "time step k (samples)" if dt is True else "time t (s)"
 
@@ -73,11 +83,9 @@ def plot_states(sim, block, component=0, ax=None):
         ax.plot(t, follower[:, i], "--", lw=1.2,
                 label=rf"follower {i + 2}: ${sym.replace('i', str(i + 2))}$")
     what = "estimates" if block < n else "states"
-    ax.set_title(rf"Leader state $\theta_{{{block}}}$ and the followers' {what}")
-    ax.set_xlabel(_time_label(sim.dt))
-    ax.set_ylabel("state value (units of the leader's state)")
+    _finish(ax, _time_label(sim.dt), "state value (units of the leader's state)",
+            rf"Leader state $\theta_{{{block}}}$ and the followers' {what}", 8)
     ax.legend(fontsize=8, ncol=2)
-    ax.grid(True, alpha=0.3)
     return fig
 
 
@@ -88,12 +96,8 @@ def plot_tracking_error(sim, ax=None, log=True):
     data = sim.tracking_error
     (ax.semilogy if log else ax.plot)(sim.time, np.maximum(data, 1e-300) if log else data,
                                       "b-", label=r"$E(k)=\sum_i\|\zeta_i(k)-\Theta(k)\|^2$")
-    ax.set_xlabel(_time_label(sim.dt))
-    ax.set_ylabel("squared tracking error (state units²)")
-    ax.set_title("Consensus tracking error")
-    ax.legend()
-    ax.grid(True, which="both", alpha=0.3)
-    return fig
+    return _finish(ax, _time_label(sim.dt), "squared tracking error (state units²)",
+                   "Consensus tracking error")
 
 
 def plot_energy(sim, gamma, ax=None):
@@ -107,12 +111,8 @@ def plot_energy(sim, gamma, ax=None):
     ax.plot(sim.time, sim.energy_e, "b-", label=r"$\sum_{k\leq T}\|e(k)\|^2$")
     ax.plot(sim.time, gamma**2 * sim.energy_w, "r--",
             label=rf"$\gamma^2\sum_{{k<T}}\|\omega(k)\|^2$, $\gamma$={gamma:.4g}")
-    ax.set_xlabel("horizon " + _time_label(sim.dt))
-    ax.set_ylabel("energy (squared signal units)")
-    ax.set_title("Energy of the performance output against the disturbance")
-    ax.legend()
-    ax.grid(True, alpha=0.3)
-    return fig
+    return _finish(ax, "horizon " + _time_label(sim.dt), "energy (squared signal units)",
+                   "Energy of the performance output against the disturbance")
 
 
 def _omega_grid(dt, num=600, wmin=1e-3):
@@ -181,12 +181,9 @@ def plot_mode_sigmas(problem, F, gamma=None, omega=None, network="auto", ax=None
         gamma = as_positive_float(gamma, "gamma")
         ax.axhline(gamma, color="r", ls="--", lw=1.5, label=rf"$\gamma$ = {gamma:.4g}")
     ax.set_xlim(omega[0], nyquist_frequency(problem.dt))
-    ax.set_xlabel(f"frequency ω ({_freq_unit(problem.dt)}); Nyquist = π/dt")
-    ax.set_ylabel(r"largest singular value $\sigma_{max}$ (gain)")
-    ax.set_title("Decoupled modes against the network")
-    ax.legend(fontsize=8)
-    ax.grid(True, which="both", alpha=0.3)
-    return fig
+    return _finish(ax, f"frequency ω ({_freq_unit(problem.dt)}); Nyquist = π/dt",
+                   r"largest singular value $\sigma_{max}$ (gain)",
+                   "Decoupled modes against the network", 8)
 
 
 def plot_mode_bode(problem, F, indices=None, omega=None):
@@ -270,9 +267,6 @@ def plot_norm_vs_lambda(problem, F, num=801, ax=None):
     if finite.size == 0:
         ax.text(0.5, 0.5, "unstable for every λ", transform=ax.transAxes, ha="center")
     ax.set_xlim(-1, 1)
-    ax.set_xlabel(r"eigenvalue $\lambda$ of $\breve D$ (dimensionless)")
-    ax.set_ylabel(r"H$_\infty$ norm of the mode (gain)")
-    ax.set_title("Mode norm as a function of λ (gaps: unstable)")
-    ax.legend(fontsize=8)
-    ax.grid(True, which="both", alpha=0.3)
-    return fig
+    return _finish(ax, r"eigenvalue $\lambda$ of $\breve D$ (dimensionless)",
+                   r"H$_\infty$ norm of the mode (gain)",
+                   "Mode norm as a function of λ (gaps: unstable)", 8)

@@ -278,8 +278,11 @@ def certify_spectrum(problem, G, W, P_list, lams, gamma):
 
 
 # -- Theorem 2 ------------------------------------------------------------------
-def _theorem2_problem(problem, gamma, eps, p_max):
-    """PICOS problem for Theorem 2 at fixed γ (γ None: maximise μ = 1/γ²)."""
+def _theorem2_problem(problem, gamma, eps, p_max, F=None):
+    """PICOS problem for Theorem 2 at fixed γ (γ None: maximise μ = 1/γ²).
+
+    With a given gain F, V = P F is not a variable (certificate of that F).
+    """
     import picos as pc
 
     alg = lmi.picos_algebra()
@@ -287,7 +290,7 @@ def _theorem2_problem(problem, gamma, eps, p_max):
     delta = _margins(p_max)
     pp = pc.Problem()
     P = pc.SymmetricVariable("P", n)
-    V = pc.RealVariable("V", (n, my))
+    V = pc.RealVariable("V", (n, my)) if F is None else P * pc.Constant(F)
     e = pc.RealVariable("eps") if eps is None else eps
     mu = pc.RealVariable("mu") if gamma is None else 1.0 / gamma**2
     m16, m17 = lmi.theorem2_lmis(alg, problem, P, V, e, mu,
@@ -613,8 +616,6 @@ def theorem2_certificate(problem, F, gamma, eps=None, solver="cvxopt", *,
     >>> d.gamma
     1.0
     """
-    import picos as pc
-
     from ._validation import as_gain
 
     gamma, eps, p_max, _ = _check_common(problem, gamma, eps, "theorem2", p_max, 1e-3)
@@ -623,21 +624,7 @@ def theorem2_certificate(problem, F, gamma, eps=None, solver="cvxopt", *,
     F = as_gain(F, problem)
     _check_solver(solver, solver_options)
     t0 = time.perf_counter()
-    alg = lmi.picos_algebra()
-    n = problem.order
-    delta = _margins(p_max)
-    pp = pc.Problem()
-    P = pc.SymmetricVariable("P", n)
-    V = P * pc.Constant(F)
-    e = pc.RealVariable("eps") if eps is None else eps
-    m16, m17 = lmi.theorem2_lmis(alg, problem, P, V, e, 1.0 / gamma**2, gamma**2)
-    pp.add_constraint(m16 << -delta * np.eye(m16.shape[0]))
-    pp.add_constraint(m17 >> delta * np.eye(m17.shape[0]))
-    pp.add_constraint(P >> delta * np.eye(n))
-    pp.add_constraint(P << p_max * np.eye(n))
-    if eps is None:
-        pp.add_constraint(e >= delta)
-    pp.set_objective("find")
+    pp, P, _, e, _ = _theorem2_problem(problem, gamma, eps, p_max, F=F)
     ok, status = _solve(pp, solver, solver_options)
     if not ok:
         raise InfeasibleError(f"no Theorem 2 certificate for this F at gamma={gamma:.6g}",
