@@ -31,7 +31,10 @@ If it holds, ``G P_i⁻¹ Gᵀ ⪰ G + Gᵀ - P_i`` (expand ``(G - P_i) P_i⁻¹
 standard bounded-real LMI of mode i with ``F = G⁻¹W``: every mode is stable
 with ``‖T_i‖∞ < γ``.  Theorem 2's solution (P, V) at level γ gives a solution
 of these LMIs at the same γ (``P_i = G = γP``, ``W = γV``), so the spectrum
-design is never more conservative than Theorem 2.
+design is never more conservative than Theorem 2.  :func:`spectrum_lmi` uses
+the equivalent form divided by γ (variables ``P_i/γ``, ``G/γ``, ``W/γ``), in
+which Theorem 2's solution maps to ``P_i = G = P``, ``W = V``: the same bound
+``p_max`` applies to both designs, and large γ does not inflate the variables.
 
 References
 ----------
@@ -108,18 +111,25 @@ def theorem2_lmis(alg, prob, P, V, eps, mu, gamma_sq):
 
 
 def spectrum_lmi(alg, prob, G, W, Pi, lam, gamma):
-    """The extended bounded-real matrix of one mode (must be ≻ 0)."""
+    """The extended bounded-real matrix of one mode (must be ≻ 0).
+
+    Written in the scaled variables of the module docstring divided by γ
+    (``G/γ, W/γ, P_i/γ`` renamed G, W, P_i), so that γ enters only as 1/γ in
+    front of C and the variables keep the scale of Theorem 2's P whatever γ
+    is: ``[[G+Gᵀ-P_i, GA_i, GB̂ω, 0], [*, P_i, 0, Cᵀ/γ], [*, 0, I, 0],
+    [0, C/γ, 0, I]] ≻ 0``.  F = G⁻¹W is unchanged by the scaling.
+    """
     n, mw, p = prob.order, prob.m_w, prob.p
-    Ah, Ct, Bw, C = (alg.const(x) for x in (prob.leader_A, prob.C_tilde,
-                                              prob.B_hat_w, prob.C))
+    Ah, Ct, Bw = (alg.const(x) for x in (prob.leader_A, prob.C_tilde, prob.B_hat_w))
+    Cg = alg.const(prob.C / gamma)
     GA = alg.mul(G, Ah) - (1.0 - lam) * alg.mul(W, Ct)
     GB = alg.mul(G, Bw)
     Z = alg.zeros
     return alg.block([
         [G + alg.T(G) - Pi, GA, GB, Z(n, p)],
-        [alg.T(GA), Pi, Z(n, mw), alg.T(C)],
-        [alg.T(GB), Z(mw, n), gamma * alg.eye(mw), Z(mw, p)],
-        [Z(p, n), C, Z(p, mw), gamma * alg.eye(p)],
+        [alg.T(GA), Pi, Z(n, mw), alg.T(Cg)],
+        [alg.T(GB), Z(mw, n), alg.eye(mw), Z(mw, p)],
+        [Z(p, n), Cg, Z(p, mw), alg.eye(p)],
     ])
 
 

@@ -15,8 +15,9 @@ Minimising γ of Theorem 2 as one SDP is a trap on the paper's example: the
 infimum is approached only as ‖P‖ → ∞, and cvxopt stalls (status "unknown").
 So every design here works with
 
-* a bound ``‖P‖₂ <= p_max`` (``P_i, ‖G‖ <= γ p_max`` for the spectrum LMI), so
-  every problem has a bounded feasible set; ``p_max`` is reported;
+* a bound ``‖P‖₂ <= p_max`` (the same bound on ``P_i`` and ``‖G‖₂`` of the
+  spectrum LMI in its scaled form), so every problem has a bounded feasible
+  set; ``p_max`` is reported;
 * strict inequalities imposed with a margin ``δ = 2e-9 max(1, p_max)`` and
   re-checked with numpy at ``1e-9 max(1, ‖P‖₂)``;
 * γ minimised by a bisection over fast feasibility problems, each candidate
@@ -50,7 +51,7 @@ __all__ = ["synthesize", "Design", "certify_theorem2", "certify_spectrum",
            "theorem2_certificate",
            "DEFAULT_P_MAX", "CHECK_MARGIN"]
 
-#: default bound on ‖P‖₂ (Theorem 2) and on ‖P_i‖₂/γ, ‖G‖₂/γ (spectrum)
+#: default bound on ‖P‖₂ (Theorem 2) and on ‖P_i‖₂, ‖G‖₂ (scaled spectrum LMI)
 DEFAULT_P_MAX = 1e6
 #: relative margin of the numpy re-check: λ_max(LMI) < -CHECK_MARGIN max(1, ‖P‖)
 CHECK_MARGIN = 1e-9
@@ -373,8 +374,8 @@ def _spectrum_at(problem, gamma, p_max, max_modes, solver, options):
     alg = lmi.picos_algebra()
     n, my = problem.order, problem.m_y
     lams, affine = _spectrum_lams(problem, max_modes)
-    delta = _margins(gamma * p_max)
-    bound = gamma * p_max
+    delta = _margins(p_max)
+    bound = p_max
     pp = pc.Problem()
     G = pc.RealVariable("G", (n, n))
     W = pc.RealVariable("W", (n, my))

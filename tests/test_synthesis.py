@@ -104,11 +104,14 @@ def test_spectrum_design_certified_and_not_worse(paper):
     n, p = 3, 3
     for Pi, lam in zip(sp.details["P_i"], sp.details["lambdas"]):
         GA = G @ paper.leader_A - (1 - lam) * W @ paper.C_tilde
-        M = np.block([[G + G.T - Pi, GA, G @ paper.B_hat_w, np.zeros((n, p))],
-                      [GA.T, Pi, np.zeros((n, 1)), paper.C.T],
-                      [(G @ paper.B_hat_w).T, np.zeros((1, n)), sp.gamma * np.eye(1),
+        # the γ-form of de Oliveira et al. with (G, W, P_i) scaled back by γ
+        g = sp.gamma
+        Gs, Ps, GAs = g * G, g * Pi, g * GA
+        M = np.block([[Gs + Gs.T - Ps, GAs, Gs @ paper.B_hat_w, np.zeros((n, p))],
+                      [GAs.T, Ps, np.zeros((n, 1)), paper.C.T],
+                      [(Gs @ paper.B_hat_w).T, np.zeros((1, n)), g * np.eye(1),
                        np.zeros((1, p))],
-                      [np.zeros((p, n)), paper.C, np.zeros((p, 1)), sp.gamma * np.eye(p)]])
+                      [np.zeros((p, n)), paper.C, np.zeros((p, 1)), g * np.eye(p)]])
         assert np.linalg.eigvalsh(0.5 * (M + M.T))[0] > 0
 
 
