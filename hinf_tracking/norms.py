@@ -121,7 +121,12 @@ def _as_statespace(sys):
     if isinstance(sys, ct.StateSpace):
         return sys
     if isinstance(sys, ct.TransferFunction):
-        return ct.tf2ss(sys)
+        try:
+            return ct.tf2ss(sys)
+        except ValueError as exc:       # improper transfer functions
+            raise ParameterError(
+                f"hinfnorm needs a proper transfer function (one with a state-space "
+                f"realisation); python-control could not realise it: {exc}") from None
     raise NotLTIError(
         "hinfnorm expects a python-control LTI system (StateSpace or "
         f"TransferFunction), or a list of them; got {type(sys).__name__}")

@@ -68,6 +68,13 @@ class Simulation:
     def steps(self):
         return self.tracking_error.shape[0] - 1
 
+    def __repr__(self):
+        kind = "full" if self.x is not None else "summary"
+        nf = "?" if self.x is None else self.x.shape[1]
+        return (f"Simulation({kind}, steps={self.steps}, followers={nf}, "
+                f"E(0)={self.tracking_error[0]:.4g}, E(end)={self.tracking_error[-1]:.4g}, "
+                f"energy_e={self.energy_e[-1]:.4g}, energy_w={self.energy_w[-1]:.4g})")
+
     @property
     def time(self):
         """Sample times: k for ``dt=True``, k*dt otherwise."""

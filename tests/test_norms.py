@@ -234,3 +234,8 @@ def test_grid_lower_bound(seed, dtime):
         zp = np.exp(1j * fpeak) if dtime else 1j * fpeak
         at_peak = np.linalg.norm(C @ np.linalg.solve(zp * np.eye(n) - A, B) + D, 2)
         assert at_peak == pytest.approx(norm, rel=1e-6)
+
+
+def test_improper_transfer_function_is_our_error():
+    with pytest.raises(ParameterError, match="proper"):
+        ht.hinfnorm(ct.tf([1, 2, 3], [1, 1]))
