@@ -154,7 +154,8 @@ def hinfnorm(sys, tol=1e-10, stability_tol=STABILITY_TOL):
         Frequency of the peak, in rad per time unit (rad/sample when
         ``dt=True``); see the module docstring for the unstable cases.
 
-    For a list (or tuple) of systems, two float arrays ``(norms, fpeaks)``.
+    For a list (or tuple) of k systems, one float array of shape (k, 2) whose
+    row i is ``(norm, fpeak)`` of system i (``res[:, 0]`` are the norms).
 
     Raises
     ------
@@ -191,10 +192,7 @@ def hinfnorm(sys, tol=1e-10, stability_tol=STABILITY_TOL):
         raise ParameterError(f"stability_tol must be a number >= 0, got {stability_tol!r}")
     if isinstance(sys, (list, tuple)):
         results = [hinfnorm(s, tol, stability_tol) for s in sys]
-        if not results:
-            return np.empty(0), np.empty(0)
-        norms, fpeaks = zip(*results)
-        return np.array(norms, dtype=float), np.array(fpeaks, dtype=float)
+        return np.array(results, dtype=float).reshape(len(results), 2)
     ss = _as_statespace(sys)
     # dt=None (python-control's "unspecified timebase") is treated as
     # continuous time, dt=0 too; True or a positive float is discrete time.

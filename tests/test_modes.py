@@ -26,8 +26,8 @@ def test_modes_are_the_theorem1_systems(paper, paper_F):
 def test_mode_norms_match_hinfnorm_on_the_statespace(paper, paper_F):
     norms, fpeaks = ht.mode_norms(paper, paper_F)
     ref = ht.hinfnorm(ht.decoupled_modes(paper, paper_F))
-    np.testing.assert_allclose(norms, ref[0], rtol=1e-12)
-    np.testing.assert_allclose(fpeaks, ref[1], rtol=1e-9)
+    np.testing.assert_allclose(norms, ref[:, 0], rtol=1e-12)
+    np.testing.assert_allclose(fpeaks, ref[:, 1], rtol=1e-9)
 
 
 def test_any_gain_works_without_synthesis(paper):
@@ -46,7 +46,7 @@ def test_equal_eigenvalues_computed_once():
 def test_ring_pairs_share_norms(paper_F):
     prob = leader_problem(ring_adjacency(12))
     norms, _ = ht.mode_norms(prob, paper_F)
-    ref = ht.hinfnorm(ht.decoupled_modes(prob, paper_F))[0]
+    ref = ht.hinfnorm(ht.decoupled_modes(prob, paper_F))[:, 0]
     np.testing.assert_allclose(norms, ref, rtol=1e-10)
 
 

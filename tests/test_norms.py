@@ -181,11 +181,15 @@ def test_zero_inputs_or_outputs():
     assert ht.hinfnorm(sys) == (0.0, 0.0)
 
 
-def test_list_gives_arrays():
-    norms, fpeaks = ht.hinfnorm([ct.ss(0.5, 1, 1, 0, True), ct.ss(2.0, 1, 1, 0, True)])
-    assert isinstance(norms, np.ndarray) and norms.shape == (2,)
-    assert norms[0] == pytest.approx(2.0) and norms[1] == np.inf
-    assert fpeaks.shape == (2,)
+def test_list_gives_array_of_results():
+    systems = [ct.ss(0.5, 1, 1, 0, True), ct.ss(2.0, 1, 1, 0, True), ct.tf([1], [1, 1])]
+    res = ht.hinfnorm(systems)
+    assert isinstance(res, np.ndarray) and res.shape == (3, 2)
+    for row, sys in zip(res, systems):
+        single = ht.hinfnorm(sys)
+        assert row[0] == single[0] and (row[1] == single[1] or np.isnan(row[1]))
+    assert res[0, 0] == pytest.approx(2.0) and res[1, 0] == np.inf
+    assert ht.hinfnorm([]).shape == (0, 2)
 
 
 @pytest.mark.parametrize("bad", [np.eye(2), "sys", None, 3.0])
