@@ -41,6 +41,9 @@ def check_theorem2_by_hand(prob, d):
         [(P @ Bw).T, np.zeros((1, n)), -np.eye(1), np.zeros((1, 1))],
         [V.T, np.zeros((1, n)), np.zeros((1, 1)), -eps * np.eye(1)]])
     M17 = np.block([[np.eye(C.shape[0]), C], [C.T, g**2 * P]])
+    # (17) is implied by (16): its (2,2) block gives P ≻ CᵀC/γ² (README)
+    assert np.linalg.eigvalsh(M16[n:2 * n, n:2 * n])[-1] < 0
+    assert np.linalg.eigvalsh(P - C.T @ C / g**2)[0] > 0
     assert np.allclose(M16, M16.T, atol=1e-8 * max(1, np.abs(M16).max()))
     scale = max(1.0, np.linalg.norm(P, 2))
     assert np.linalg.eigvalsh(M16)[-1] < -1e-9 * scale
