@@ -81,11 +81,14 @@ def as_matrix(value, name, shape=None, allow_empty=False):
 
 def check_finite(arr, name):
     """Raise NonFiniteError when `arr` (dense or sparse) has NaN or inf."""
-    data = arr.data if sp.issparse(arr) else np.asarray(arr)
-    if data.size and not np.all(np.isfinite(data)):
-        bad = np.argwhere(~np.isfinite(np.asarray(arr.toarray() if sp.issparse(arr)
-                                                  else arr)))
-        where = tuple(int(i) for i in bad[0]) if len(bad) else ()
+    if sp.issparse(arr):
+        coo = arr.tocoo()
+        bad = np.flatnonzero(~np.isfinite(coo.data))
+        where = (int(coo.row[bad[0]]), int(coo.col[bad[0]])) if bad.size else None
+    else:
+        bad = np.argwhere(~np.isfinite(np.asarray(arr)))
+        where = tuple(int(i) for i in bad[0]) if len(bad) else None
+    if where is not None:
         raise NonFiniteError(
             f"{name} must be finite, got a NaN or inf entry at index {where}")
     return arr

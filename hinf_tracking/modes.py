@@ -25,7 +25,7 @@ from ._validation import as_gain
 from .norms import STABILITY_TOL, hinfnorm_abcd
 
 __all__ = ["mode_matrix", "decoupled_modes", "mode_norms", "norm_vs_lambda",
-           "unique_eigenvalues", "PROGRESS_MIN_MODES"]
+           "mode_spectral_radii", "unique_eigenvalues", "PROGRESS_MIN_MODES"]
 
 #: per-mode loops over more unique modes than this show a tqdm progress bar
 #: (when ``progress`` is left at None and stderr is a terminal)
@@ -129,6 +129,16 @@ def _progress(iterable, total, progress):
                 disable=None if progress is None else False)
 
 
+def mode_spectral_radii(problem, FC, lams):
+    """Spectral radius of ``Â - (1-λ)FC̃`` for every λ, in one batched call.
+
+    ``FC`` is the product ``F @ problem.C_tilde``.
+    """
+    lams = np.asarray(lams)
+    stacks = (problem.leader_A - FC)[None, :, :] + lams[:, None, None] * FC[None, :, :]
+    return np.max(np.abs(np.linalg.eigvals(stacks)), axis=1)
+
+
 def _norms_for(problem, FC, lams, tol, progress):
     """Exact norms of the modes at `lams`, with one batched stability check."""
     lams = np.asarray(lams)
@@ -136,9 +146,7 @@ def _norms_for(problem, FC, lams, tol, progress):
     fpeaks = np.empty(lams.size)
     if lams.size == 0:
         return norms, fpeaks
-    A0 = problem.leader_A - FC
-    stacks = A0[None, :, :] + lams[:, None, None] * FC[None, :, :]
-    radius = np.max(np.abs(np.linalg.eigvals(stacks)), axis=1)
+    radius = mode_spectral_radii(problem, FC, lams)
     dt = problem.dt
     for k in _progress(range(lams.size), lams.size, progress):
         A, B, C, D = _mode_abcd(problem, FC, lams[k])

@@ -51,15 +51,17 @@ def _dt_value(dt):
     return 1.0 if dt is True else float(dt)
 
 
-def is_stable(A, discrete, stability_tol=STABILITY_TOL):
-    """Whether every eigenvalue of `A` is strictly inside the stability region."""
-    A = np.asarray(A, dtype=float)
-    if A.size == 0:
-        return True
-    ev = np.linalg.eigvals(A)
+def _inside(ev, discrete, stability_tol):
+    """The boundary test of the module docstring, on eigenvalues."""
     if discrete:
         return bool(np.all(np.abs(ev) < 1.0 - stability_tol))
     return bool(np.all(ev.real < -stability_tol * np.maximum(1.0, np.abs(ev))))
+
+
+def is_stable(A, discrete, stability_tol=STABILITY_TOL):
+    """Whether every eigenvalue of `A` is strictly inside the stability region."""
+    A = np.asarray(A, dtype=float)
+    return A.size == 0 or _inside(np.linalg.eigvals(A), discrete, stability_tol)
 
 
 def _unstable_fpeak(ev, discrete, dt, stability_tol):
@@ -94,9 +96,7 @@ def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=STABILITY_TOL,
     p, m = D.shape
     if n and check_stability:
         ev = np.linalg.eigvals(A)
-        stable = (np.all(np.abs(ev) < 1.0 - stability_tol) if discrete else
-                  np.all(ev.real < -stability_tol * np.maximum(1.0, np.abs(ev))))
-        if not stable:
+        if not _inside(ev, discrete, stability_tol):
             return float("inf"), _unstable_fpeak(ev, discrete, dt, stability_tol)
     if p == 0 or m == 0:
         return 0.0, 0.0

@@ -202,9 +202,6 @@ def simulate(problem, F, steps, theta0, x0=None, z0=None, disturbance=None,
     c = problem.pinning
     kappa = problem.kappa
 
-    def record_zeta(x, z):
-        return np.concatenate([z, x], axis=1)
-
     shapes = {"theta": (steps + 1, order), "x": (steps + 1, nf, m0),
               "z": (steps + 1, nf, n - 1, m0), "zeta": (steps + 1, nf, order),
               "e": (steps + 1, nf, problem.p)}
@@ -215,7 +212,7 @@ def simulate(problem, F, steps, theta0, x0=None, z0=None, disturbance=None,
     acc_e = acc_w = 0.0
     w_store = np.empty((steps, nf, problem.m_w)) if full else None
     for k in range(steps + 1):
-        zeta = record_zeta(x, z)
+        zeta = np.concatenate([z, x], axis=1)          # eq. (closed-loop-state)
         rho = zeta - theta[None, :]
         ek = rho @ C.T
         track[k] = float(np.sum(rho * rho))

@@ -125,10 +125,10 @@ class Design:
     def spectral_radius(self):
         """Largest spectral radius over the modes: the slowest decay rate of the
         tracking error (the H∞ norm does not see modes that ω does not excite)."""
-        lams = np.real(self.problem.eigenvalues)
-        FC = self.F @ self.problem.C_tilde
-        stacks = (self.problem.leader_A - FC)[None] + lams[:, None, None] * FC[None]
-        return float(np.max(np.abs(np.linalg.eigvals(stacks))))
+        from .modes import mode_spectral_radii
+
+        return float(np.max(mode_spectral_radii(self.problem, self.F @ self.problem.C_tilde,
+                                                self.problem.eigenvalues)))
 
     def summary(self):
         """A dict of the headline numbers (JSON-friendly)."""

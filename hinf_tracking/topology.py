@@ -66,8 +66,7 @@ BANDED_EIG_MAX_BANDWIDTH = 64
 
 
 def _networkx_to_sparse(graph):
-    import networkx as nx
-
+    """CSR adjacency of a networkx graph (duck-typed: networkx is not imported)."""
     if not graph.is_directed():
         raise InputTypeError(
             "adjacency given as an undirected networkx.Graph is ambiguous: the "
@@ -92,7 +91,6 @@ def _networkx_to_sparse(graph):
     n = len(nodes)
     mat = sp.csr_matrix((vals, (rows, cols)), shape=(n, n), dtype=float)
     mat.sum_duplicates()
-    del nx
     return mat
 
 

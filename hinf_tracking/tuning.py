@@ -32,7 +32,7 @@ import scipy.optimize as opt
 
 from ._validation import as_gain, as_positive_int
 from .exceptions import InfeasibleError, ParameterError, TheoremNotApplicableError
-from .modes import unique_eigenvalues, _norms_for
+from .modes import _norms_for, mode_spectral_radii, unique_eigenvalues
 from .synthesis import Design
 from .norms import STABILITY_TOL
 
@@ -76,9 +76,7 @@ def network_norm_and_gradient(problem, F, lams=None, tol=1e-10):
 
 
 def _spectral_radius(problem, F, lams):
-    FC = F @ problem.C_tilde
-    stacks = (problem.leader_A - FC)[None] + lams[:, None, None] * FC[None]
-    return float(np.max(np.abs(np.linalg.eigvals(stacks))))
+    return float(np.max(mode_spectral_radii(problem, F @ problem.C_tilde, lams)))
 
 
 def tune(problem, F0, *, maxiter=200, tol=1e-10, polish=True, radius_max="F0"):

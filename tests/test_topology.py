@@ -199,3 +199,10 @@ def test_extremes_by_lanczos_on_wide_band_graph():
     lo, hi = prob.lambda_extremes
     ev = np.linalg.eigvalsh(prob.D_breve.toarray())
     assert lo == pytest.approx(ev[0], abs=1e-8) and hi == pytest.approx(ev[-1], abs=1e-8)
+
+
+def test_nan_in_sparse_adjacency_is_located():
+    A = sp.csr_matrix(path_adjacency(3))
+    A.data[A.data > 0] = [1.0, np.nan, 1.0, 1.0, 1.0][: (A.data > 0).sum()]
+    with pytest.raises(NonFiniteError, match=r"adjacency must be finite.*index \(\d, \d\)"):
+        leader_problem(A)
