@@ -5,10 +5,13 @@ network (Theorem 1), over the protocol's only free parameter F, starting from
 any stabilising gain (typically an LMI design).  f is nonsmooth (a max of
 norms, each a max over frequency), so the search is
 
-1. BFGS with the analytic subgradient of the active mode at its peak
-   frequency (nonsmooth BFGS in the sense of Lewis and Overton [1]_), then
+1. SQP (SLSQP) on the epigraph form ``min t  s.t. ‖T_i(F)‖∞ <= t`` for the
+   modes near the largest, and ``ρ(F) <= radius_max``, with the analytic
+   gradient of each mode's norm at its peak frequency and of the spectral
+   radius (the max of smooth functions made smooth, as in structured H∞
+   tuning [1]_), then
 2. a Nelder-Mead polish from the best point found (derivative-free, robust at
-   kinks where the active mode or the peak frequency switches).
+   the kinks where the active mode or the peak frequency switches).
 
 Every evaluation uses SLICOT AB13DD on every distinct mode; the best point ever
 evaluated is returned, so the result is never worse than F0.  The exact norms
@@ -21,8 +24,8 @@ Gradient of one mode's norm: with ``R = (zI - A_i)⁻¹`` at the peak
 
 References
 ----------
-.. [1] A. S. Lewis and M. L. Overton, "Nonsmooth optimization via quasi-Newton
-   methods", Math. Programming 141, 135-163, 2013.
+.. [1] P. Apkarian and D. Noll, "Nonsmooth H∞ synthesis", IEEE Trans.
+   Automatic Control 51(1), 71-86, 2006.
 """
 
 import time
@@ -62,21 +65,107 @@ def network_norm_and_gradient(problem, F, lams=None, tol=1e-10):
     value = float(norms[k])
     if not np.isfinite(value):
         return value, None
-    lam = lams[k]
+    return value, _mode_norm_gradient(problem, FC, lams[k], fpeaks[k])
+
+
+def _mode_norm_gradient(problem, FC, lam, fpeak):
+    """Gradient of one mode's H∞ norm w.r.t. F at its peak frequency."""
     A = problem.leader_A - (1.0 - lam) * FC
-    theta = fpeaks[k] * _dt(problem) if np.isfinite(fpeaks[k]) else np.pi
+    theta = fpeak * _dt(problem) if np.isfinite(fpeak) else np.pi
     z = np.exp(1j * theta)
     R = np.linalg.inv(z * np.eye(problem.order) - A)
     Gz = problem.C @ R @ problem.B_hat_w
     U, _, Vh = np.linalg.svd(Gz)
     u, v = U[:, :1], Vh[:1, :].conj().T
     X = problem.C_tilde @ R @ problem.B_hat_w @ v @ u.conj().T @ problem.C @ R
-    grad = -(1.0 - lam) * np.real(X).T
-    return value, grad
+    return -(1.0 - lam) * np.real(X).T
+
+
+def _sqp_stage(problem, x0, lams, tol, rmax, maxiter, record, active_max=40):
+    """Epigraph SQP: minimise t subject to ‖T_i(F)‖ <= t and ρ(F) <= rmax.
+
+    The nonsmooth max over modes becomes one smooth constraint per mode (the
+    modes within a factor 0.5 of the largest at the start, at most
+    `active_max` of them), which SLSQP handles with the per-mode gradients.
+    """
+    shape = (problem.order, problem.m_y)
+    FC0 = x0.reshape(shape) @ problem.C_tilde
+    norms0, _ = _norms_for(problem, FC0, lams, tol, progress=False)
+    order = np.argsort(norms0)[::-1]
+    active = lams[order[: max(1, min(active_max, int(np.sum(norms0 >= 0.5 * norms0.max()))))]]
+    cache = {}
+
+    def modes_at(z):
+        key = z[:-1].tobytes()
+        if key not in cache:
+            F = z[:-1].reshape(shape)
+            FC = F @ problem.C_tilde
+            norms, fpeaks = _norms_for(problem, FC, active, tol, progress=False)
+            cache.clear()
+            cache[key] = (F, FC, norms, fpeaks)
+            record(z[:-1])
+        return cache[key]
+
+    def norm_cons(z):
+        _, _, norms, _ = modes_at(z)
+        return z[-1] - np.where(np.isfinite(norms), norms, 1e6)
+
+    def norm_jac(z):
+        _, FC, norms, fpeaks = modes_at(z)
+        jac = np.zeros((active.size, z.size))
+        for i, (lam, nrm, fp) in enumerate(zip(active, norms, fpeaks)):
+            if np.isfinite(nrm):
+                jac[i, :-1] = -_mode_norm_gradient(problem, FC, lam, fp).ravel()
+            jac[i, -1] = 1.0
+        return jac
+
+    def rad_cons(z):
+        return np.array([rmax - spectral_radius_and_gradient(problem, z[:-1], lams)[0]])
+
+    def rad_jac(z):
+        g = spectral_radius_and_gradient(problem, z[:-1], lams)[1]
+        return np.concatenate([-g.ravel(), [0.0]])[None, :]
+
+    t0 = float(np.max(norms0))
+    z0 = np.concatenate([x0, [t0]])
+    with np.errstate(all="ignore"):
+        res = opt.minimize(lambda z: z[-1], z0, jac=lambda z: np.eye(z.size)[-1],
+                           method="SLSQP",
+                           constraints=[{"type": "ineq", "fun": norm_cons, "jac": norm_jac},
+                                        {"type": "ineq", "fun": rad_cons, "jac": rad_jac}],
+                           options={"maxiter": maxiter, "ftol": 1e-10})
+    return res
 
 
 def _spectral_radius(problem, F, lams):
     return float(np.max(mode_spectral_radii(problem, F @ problem.C_tilde, lams)))
+
+
+def spectral_radius_and_gradient(problem, F, lams):
+    """Largest spectral radius over the modes and its gradient with respect to F.
+
+    For the eigenvalue z of largest modulus of mode k, with right and left
+    eigenvectors x, y and ``dA = -(1-λ_k) dF C̃``:
+    ``d|z| = Re(z̄ yᴴ dA x / (|z| yᴴ x))``, so
+    ``∂|z|/∂F = Re(c C̃ x yᴴ)ᵀ`` with ``c = -(1-λ_k) z̄ / (|z| yᴴ x)``.
+    """
+    import scipy.linalg as sla
+
+    F = np.asarray(F, dtype=float).reshape(problem.order, problem.m_y)
+    FC = F @ problem.C_tilde
+    radii = mode_spectral_radii(problem, FC, lams)
+    k = int(np.argmax(radii))
+    lam = lams[k]
+    A = problem.leader_A - (1.0 - lam) * FC
+    w, vl, vr = sla.eig(A, left=True, right=True)
+    j = int(np.argmax(np.abs(w)))
+    z, x, y = w[j], vr[:, j:j + 1], vl[:, j:j + 1]
+    denom = (y.conj().T @ x).item()
+    if abs(z) == 0 or abs(denom) < 1e-14:
+        return float(radii[k]), np.zeros_like(F)
+    c = -(1.0 - lam) * np.conj(z) / (abs(z) * denom)
+    grad = np.real(c * (problem.C_tilde @ x @ y.conj().T)).T
+    return float(radii[k]), grad
 
 
 def tune(problem, F0, *, maxiter=200, tol=1e-10, polish=True, radius_max="F0"):
@@ -94,7 +183,7 @@ def tune(problem, F0, *, maxiter=200, tol=1e-10, polish=True, radius_max="F0"):
     tol : float, optional
         AB13DD's relative accuracy.
     polish : bool, optional
-        Run the Nelder-Mead stage after BFGS.
+        Run the Nelder-Mead stage after the SQP stage.
     radius_max : "F0", float or None, optional
         Upper bound on the largest spectral radius over the modes, i.e. on
         the slowest decay rate of the tracking error.  The H∞ norm alone is
@@ -160,14 +249,6 @@ def tune(problem, F0, *, maxiter=200, tol=1e-10, polish=True, radius_max="F0"):
             best.update(f=val, x=x.copy())
         return val
 
-    def f_and_g(x):
-        val, grad = evaluate(x)
-        if val < best["f"]:
-            best.update(f=val, x=x.copy())
-        if not np.isfinite(val):
-            return 1e12, np.zeros_like(x)
-        return val, grad.ravel()
-
     f0, _ = network_norm_and_gradient(problem, F0, lams, tol)
     f_only(F0.ravel())
     x = F0.ravel()
@@ -185,10 +266,8 @@ def tune(problem, F0, *, maxiter=200, tol=1e-10, polish=True, radius_max="F0"):
                                   hint="start from an LMI design: synthesize(problem).F")
         x = res.x
         f_only(x)
-    with np.errstate(all="ignore"):
-        res = opt.minimize(f_and_g, best["x"], jac=True, method="BFGS",
-                           options={"maxiter": maxiter, "gtol": 1e-10})
-    stages.append(f"BFGS: {res.nit} iterations")
+    res = _sqp_stage(problem, best["x"], lams, tol, rmax, maxiter, f_only)
+    stages.append(f"SQP: {res.nit} iterations")
     if polish:
         scale = np.maximum(np.abs(best["x"]), 1e-3)
         simplex = np.vstack([best["x"]] + [best["x"] + 0.05 * scale[i] * np.eye(x.size)[i]

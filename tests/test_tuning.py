@@ -64,3 +64,18 @@ def test_tune_never_worse_than_start(graph, seed):
     assert d.achieved_gamma <= start
     assert np.max(independent_mode_norms(prob, d.F)) == pytest.approx(d.achieved_gamma,
                                                                       rel=1e-8)
+
+
+def test_spectral_radius_gradient(paper, paper_F):
+    from hinf_tracking.tuning import spectral_radius_and_gradient
+
+    lams = paper.eigenvalues
+    _, grad = spectral_radius_and_gradient(paper, paper_F, lams)
+    fd = np.zeros_like(paper_F)
+    h = 1e-7
+    for i in range(paper_F.size):
+        E = np.zeros_like(paper_F)
+        E.flat[i] = h
+        fd.flat[i] = (spectral_radius_and_gradient(paper, paper_F + E, lams)[0]
+                      - spectral_radius_and_gradient(paper, paper_F - E, lams)[0]) / (2 * h)
+    np.testing.assert_allclose(grad, fd, rtol=1e-4, atol=1e-8)
