@@ -69,7 +69,7 @@ def as_matrix(value, name, shape=None, allow_empty=False):
             f"{name} must be a 2-D matrix, got an array with {arr.ndim} dimensions "
             f"and shape {arr.shape}")
     if shape is not None:
-        for axis, (want, got) in enumerate(zip(shape, arr.shape)):
+        for want, got in zip(shape, arr.shape):
             if want is not None and want != got:
                 raise DimensionError(
                     f"{name} must have shape {_shape_text(shape)}, got {arr.shape}")

@@ -165,7 +165,7 @@ def plot_mode_sigmas(problem, F, gamma=None, omega=None, network="auto", ax=None
         sv = _sigma_max(ct, sys, omega)
         sig_modes.append(sv)
         ax.loglog(omega, sv, lw=1.2, label=rf"mode $\lambda$={np.real(lam):+.4f}")
-    for sv, nrm, fp in zip(sig_modes, norms, fpeaks):
+    for nrm, fp in zip(norms, fpeaks):
         if np.isfinite(nrm) and np.isfinite(fp) and fp > 0:
             ax.plot([fp], [nrm], "o", ms=5, color="k", label="_peak")
     if network == "auto":

@@ -1,6 +1,5 @@
 """decoupled_modes and mode_norms, checked against hand-built systems."""
 
-import control as ct
 import numpy as np
 import pytest
 

@@ -11,7 +11,7 @@ import pytest  # noqa: E402
 import hinf_tracking as ht  # noqa: E402
 from hinf_tracking import plots  # noqa: E402
 
-from conftest import leader_problem, path_adjacency  # noqa: E402
+from conftest import leader_problem  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
