@@ -2,7 +2,8 @@
 
     .venv/bin/python benchmarks/run.py            # full run (several minutes)
     .venv/bin/python benchmarks/run.py --quick    # small sizes, a smoke test
-    .venv/bin/python benchmarks/run.py --write    # also rewrite the README's results
+    .venv/bin/python benchmarks/run.py --write    # also rewrite benchmarks/README.md's results
+    .venv/bin/python benchmarks/run.py --from-json out.json --write   # re-render a saved run
 
 Speeds are reported as ratios measured in the same run on the same machine
 (these machines are shared and noisy); absolute times are given only where a
@@ -158,8 +159,10 @@ def bench_synthesis():
     prob = ht.paper_example()
     rows = []
     t_paper, (n_paper, _) = timed(lambda: ht.NetworkClosedLoop(prob, F_PAPER).hinfnorm())
+    radius = float(np.max(ht.modes.mode_spectral_radii(prob, F_PAPER @ prob.C_tilde,
+                                                       prob.eigenvalues)))
     rows.append({"method": "paper's printed F", "certified": None, "achieved": n_paper,
-                 "seconds": t_paper})
+                 "seconds": t_paper, "spectral_radius": radius})
     runs = [("theorem2, gamma=1, eps=0.25",
              lambda: ht.synthesize(prob, gamma=1.0, eps=0.25)),
             ("theorem2 optimal", lambda: ht.synthesize(prob)),
@@ -295,11 +298,96 @@ def bench_simulation(nf, steps, naive_steps):
             "ratio": per_naive / per_vec}
 
 
+def _f(x, digits=4):
+    return "—" if x is None else f"{x:.{digits}f}"
+
+
+def render_markdown(r):
+    """The results block of benchmarks/README.md, from one run's results."""
+    out = [f"**Run of {r['date']}** on `{r['machine']}`.", ""]
+    out += ["### 1. Exact network H∞ norm: modes against `control.linfnorm` on `.system`",
+            "", "| followers | modes | linfnorm | ratio | relative gap of the two norms |",
+            "| ---: | ---: | ---: | ---: | ---: |"]
+    for x in r["modes_vs_direct"]:
+        out.append(f"| {x['followers']} | {x['modes_s'] * 1e3:.2f} ms | {x['linfnorm_s']:.3f} s | "
+                   f"{x['ratio']:.0f}× | {x['rel_gap']:.1e} |")
+    out += ["", "### 2. Large sparse networks through the modes", "",
+            "| followers | distinct modes | total | eigenvalues | mode norms | per distinct mode |",
+            "| ---: | ---: | ---: | ---: | ---: | ---: |"]
+    for x in r["large"]:
+        out.append(f"| {x['followers']:,} | {x['unique_modes']:,} | {x['total_s']:.2f} s | "
+                   f"{x['eig_s']:.2f} s | {x['norms_s']:.2f} s | {x['per_mode_ms']:.3f} ms |")
+    d, c = r["duplicates"], r["components"]
+    out += ["", "### 3. Equal eigenvalues and connected components", "",
+            f"- A star of {d['followers']:,} equally pinned followers (one distinct λ): the "
+            f"network norm in {d['seconds'] * 1e3:.1f} ms.",
+            f"- {c['components']} disjoint pinned rings of 100 followers: spectrum by components "
+            f"in {c['split_s'] * 1e3:.1f} ms against {c['dense_s'] * 1e3:.1f} ms for one dense "
+            f"`eigvalsh`: **{c['ratio']:.0f}×**.", "",
+            "### 4. Synthesis on the paper's example", "",
+            "| design | certified γ | achieved γ | slowest mode \\|z\\| | time |",
+            "| --- | ---: | ---: | ---: | ---: |"]
+    for x in r["synthesis"]:
+        out.append(f"| {x['method']} | {_f(x['certified'])} | {x['achieved']:.4f} | "
+                   f"{_f(x.get('spectral_radius'))} | {x['seconds']:.3f} s |")
+    out += ["", "### 5. Synthesis time as the leader's order grows", "",
+            "| n·m0 | one certified feasibility solve | γ bisection | solves | "
+            "ratio to n·m0 = 3 (feasibility) |", "| ---: | ---: | ---: | ---: | ---: |"]
+    base = next((x["feasibility_s"] for x in r["synthesis_order"] if "feasibility_s" in x),
+                None)
+    for x in r["synthesis_order"]:
+        if x.get("infeasible"):
+            out.append(f"| {x['order']} | infeasible | — | — | — |")
+        else:
+            out.append(f"| {x['order']} | {x['feasibility_s']:.3f} s | {x['bisection_s']:.2f} s"
+                       f" | {x['solves']} | {x['feasibility_s'] / base:.1f}× |")
+    g = r["synthesis_large"]
+    out += ["", f"### 6. Theorem 2 on {g['followers']:,} followers", "",
+            f"λ0 from the sparse matrix in {g['lambda0_s']:.2f} s; the γ-minimising design "
+            f"({g['solves']} solves, each accepted one certified by the exact norms of all "
+            f"modes) in {g['seconds']:.2f} s: certified {g['certified']:.4f}, achieved "
+            f"{g['achieved']:.4f}.", ""]
+    m = r["simulation"]
+    out += [f"### 7. Agent-level simulation, {m['followers']:,} followers x {m['steps']:,} steps",
+            "", "| variant | time | peak traced memory |", "| --- | ---: | ---: |",
+            f"| `store=\"full\"` | {m['full_s']:.2f} s | {m['peak_full_mib']:.0f} MiB |",
+            f"| `store=\"summary\"`, disturbance as a callable | {m['summary_s']:.2f} s | "
+            f"{m['peak_summary_mib']:.1f} MiB |",
+            f"| naive per-agent loop | {m['naive_ms_per_step']:.1f} ms/step | — |", "",
+            f"Vectorised against the naive loop: **{m['ratio']:.0f}×** per step "
+            f"({m['vector_ms_per_step']:.2f} ms against {m['naive_ms_per_step']:.1f} ms)."]
+    return "\n".join(out)
+
+
+START, END = "<!-- results:start -->", "<!-- results:end -->"
+
+
+def write_readme(results, path=os.path.join(HERE, "README.md")):
+    """Replace the results block of benchmarks/README.md."""
+    with open(path) as fh:
+        text = fh.read()
+    head, rest = text.split(START, 1)
+    _, tail = rest.split(END, 1)
+    with open(path, "w") as fh:
+        fh.write(head + START + "\n" + render_markdown(results) + "\n" + END + tail)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="small sizes (smoke test)")
     p.add_argument("--json", default=None, help="write the raw results to this file")
+    p.add_argument("--write", action="store_true",
+                   help="rewrite the results block of benchmarks/README.md")
+    p.add_argument("--from-json", default=None, metavar="FILE",
+                   help="do not measure; render (and --write) the results of FILE")
     args = p.parse_args(argv)
+    if args.from_json:
+        with open(args.from_json) as fh:
+            results = json.load(fh)
+        print(render_markdown(results))
+        if args.write:
+            write_readme(results)
+        return results
     q = args.quick
     results = {"date": datetime.date.today().isoformat(), "machine": machine(),
                "quick": q}
@@ -323,6 +411,8 @@ def main(argv=None):
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(results, fh, indent=2, default=float)
+    if args.write and not q:
+        write_readme(results)
     return results
 
 
