@@ -4,11 +4,13 @@ import control as ct
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from hypothesis import assume, given, settings, strategies as st
 
 import hinf_tracking as ht
 from hinf_tracking.exceptions import DimensionError, NonFiniteError
 
 from conftest import leader_problem, path_adjacency
+from test_topology import undirected_graphs
 
 
 def network_response(prob, F, rho0, w):
@@ -106,3 +108,26 @@ def test_bad_simulation_inputs(paper, paper_F):
         ht.simulate(paper, paper_F, 10, [1.0, 0, 0], x0=np.full((4, 1), np.nan))
     with pytest.raises(ValueError, match="store"):
         ht.simulate(paper, paper_F, 10, [1.0, 0, 0], store="some")
+
+
+@given(undirected_graphs(max_followers=6), st.integers(0, 2**31 - 1), st.booleans())
+@settings(max_examples=15)
+def test_agents_match_network_random_graphs(graph, seed, make_directed):
+    # eq. (ErrorDynamics-2) holds for any graph, directed follower links included
+    A, h = graph
+    rng = np.random.default_rng(seed)
+    if make_directed:
+        A = A.copy()
+        i, j = np.nonzero(A[1:, 1:])
+        if i.size:
+            A[1 + i[0], 1 + j[0]] = 0.0          # drop one direction of a link
+        assume(not ht.topology.unreachable_from_leader(A))
+    prob = leader_problem(A, h=h, require_undirected=False)
+    F = np.array(ht.PAPER_PRINTED["F"]) * (1 + 0.3 * rng.standard_normal((3, 1)))
+    steps = 40
+    w = rng.standard_normal((steps, prob.n_followers, 1))
+    sim = ht.simulate(prob, F, steps, rng.standard_normal(3),
+                      rng.standard_normal((prob.n_followers, 1)),
+                      rng.standard_normal((prob.n_followers, 2, 1)), disturbance=w)
+    rho_net = network_response(prob, F, sim.rho[0], w)
+    np.testing.assert_allclose(sim.rho, rho_net, atol=1e-8 * max(1, np.abs(rho_net).max()))
