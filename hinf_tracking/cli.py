@@ -93,6 +93,7 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
     from .synthesis import synthesize
     from .tuning import tune
 
+    os.makedirs(out_dir, exist_ok=True)      # fail early if DIR cannot be created
     progress = _Progress(quiet, 6 if optimise else 4)
     results = {"problem": repr(problem)}
     lines = []
@@ -191,7 +192,6 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
             ["certified gamma", _fmt(design.gamma)]]
     say(_table(rows, ["quantity", "value"]))
 
-    os.makedirs(out_dir, exist_ok=True)
     written = []
     if figures:
         progress("figures")
@@ -276,6 +276,10 @@ def main(argv=None):
         return 1
     except HinfTrackingError as exc:
         print(f"hinf-tracking: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:           # e.g. --out names an existing file
+        print(f"hinf-tracking: cannot write the results to {args.out!r}: {exc.strerror}",
+              file=sys.stderr)
         return 2
     return 0
 

@@ -107,3 +107,11 @@ def test_help_is_complete():
     proc = subprocess.run([sys.executable, "-m", "hinf_tracking"], capture_output=True,
                           text=True)
     assert proc.returncode != 0
+
+
+def test_out_is_a_file(tmp_path, capsys):
+    target = tmp_path / "file"
+    target.write_text("x")
+    assert cli.main(["example", "--out", str(target), "--quiet", "--no-optimise",
+                     "--no-figures"]) == 2
+    assert "cannot write" in capsys.readouterr().err
