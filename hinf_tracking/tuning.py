@@ -39,7 +39,8 @@ from .modes import _norms_for, mode_spectral_radii, unique_eigenvalues
 from .synthesis import Design
 from .norms import STABILITY_TOL
 
-__all__ = ["tune", "network_norm_and_gradient"]
+__all__ = ["tune", "network_norm_and_gradient", "spectral_radius_and_gradient",
+           "observer_start"]
 
 
 def _dt(problem):
@@ -168,16 +169,47 @@ def spectral_radius_and_gradient(problem, F, lams):
     return float(radii[k]), grad
 
 
-def tune(problem, F0, *, maxiter=200, tol=1e-10, polish=True, radius_max="F0"):
+def observer_start(problem):
+    """A stabilising-candidate gain without any LMI: a Kalman-type observer gain.
+
+    Solves the filter Riccati equation of (Â, C̃) (unit covariances) for the
+    gain K of ``Â - K C̃``, and returns ``F = c K`` with the scale c (searched
+    on a log grid between ``1/max(1-λ_i)`` and ``1/min(1-λ_i)``) that minimises
+    the largest spectral radius over the modes ``Â - (1-λ_i) c K C̃``.  Not
+    guaranteed to stabilise every mode; :func:`tune` repairs that first.
+
+    Raises
+    ------
+    NotDetectableError
+        (C̃, Â) is not detectable (no Riccati solution exists).
+    """
+    import scipy.linalg as sla
+
+    from .exceptions import NotDetectableError
+
+    if not problem.is_detectable:
+        raise NotDetectableError("(C_tilde, A_hat) must be detectable for an observer gain")
+    A, C = problem.leader_A, problem.C_tilde
+    X = sla.solve_discrete_are(A.T, C.T, np.eye(problem.order), np.eye(problem.m_y))
+    K = A @ X @ C.T @ np.linalg.inv(C @ X @ C.T + np.eye(problem.m_y))
+    lams, _ = unique_eigenvalues(np.real(problem.eigenvalues))
+    s = 1.0 - lams
+    scales = np.geomspace(1.0 / s.max(), 1.0 / s.min(), 200)
+    radii = [np.max(mode_spectral_radii(problem, c * K @ C, lams)) for c in scales]
+    return scales[int(np.argmin(radii))] * K
+
+
+def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F0"):
     """Minimise the exact network H∞ norm over F, starting from F0.
 
     Parameters
     ----------
     problem : TrackingProblem
         With an undirected follower graph (the objective uses Theorem 1).
-    F0 : array_like, shape (n*m0, m_y)
+    F0 : array_like, shape (n*m0, m_y), optional
         Starting gain, e.g. ``synthesize(problem).F``.  If it does not
-        stabilise every mode, the spectral radius is reduced first.
+        stabilise every mode, the spectral radius is reduced first.  None:
+        start from :func:`observer_start` (no LMI needed).
     maxiter : int, optional
         Iterations of each stage.
     tol : float, optional
@@ -191,7 +223,8 @@ def tune(problem, F0, *, maxiter=200, tol=1e-10, polish=True, radius_max="F0"):
         example the leader's integrators): without a bound the search drives
         them towards the unit circle, so that tracking takes forever while
         ‖T_ωe‖∞ barely improves.  "F0" (default) keeps the result at least as
-        fast as F0; a float sets the bound; None only requires stability.
+        fast as F0 (only stability when F0 itself is not stabilising); a float
+        sets the bound; None only requires stability.
 
     Returns
     -------
@@ -218,6 +251,8 @@ def tune(problem, F0, *, maxiter=200, tol=1e-10, polish=True, radius_max="F0"):
         raise TheoremNotApplicableError(
             "tune minimises the largest mode norm, which is the network norm only on "
             "an undirected follower graph (Theorem 1)")
+    if F0 is None:
+        F0 = observer_start(problem)
     F0 = as_gain(F0, problem, "F0")
     maxiter = as_positive_int(maxiter, "maxiter")
     t0 = time.perf_counter()

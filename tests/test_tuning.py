@@ -79,3 +79,28 @@ def test_spectral_radius_gradient(paper, paper_F):
         fd.flat[i] = (spectral_radius_and_gradient(paper, paper_F + E, lams)[0]
                       - spectral_radius_and_gradient(paper, paper_F - E, lams)[0]) / (2 * h)
     np.testing.assert_allclose(grad, fd, rtol=1e-4, atol=1e-8)
+
+
+def test_tune_without_a_start_where_theorem2_fails():
+    # weakly pinned followers: Theorem 2 is infeasible for every γ here
+    A = np.zeros((3, 3))
+    A[1:, 0] = [0.01, 0.2]
+    prob = leader_problem(A, h=1.0)
+    with pytest.raises(InfeasibleError):
+        ht.synthesize(prob, eps=0.25)
+    d = ht.tune(prob)                    # observer start, no LMI
+    norms = independent_mode_norms(prob, d.F)
+    assert np.all(np.isfinite(norms))
+    assert np.max(norms) == pytest.approx(d.achieved_gamma, rel=1e-8)
+    assert d.details["spectral_radius"] <= d.details["radius_max"] + 1e-12
+
+
+def test_observer_start_needs_detectability():
+    from hinf_tracking.exceptions import NotDetectableError
+    from hinf_tracking.tuning import observer_start
+
+    Ah = np.diag([1.2, 1.0, 0.5])
+    prob = ht.TrackingProblem(Ah, 1, [[0.5]], [[1.0]], np.array([[0, 0], [1.0, 0]]),
+                              [[1.0]], np.eye(3), h=0.2)
+    with pytest.raises(NotDetectableError):
+        observer_start(prob)
