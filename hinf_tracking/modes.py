@@ -205,6 +205,14 @@ def norm_vs_lambda(problem, F, lambdas, tol=1e-8):
     -------
     ndarray
         ``inf`` where the mode is unstable.
+
+    Examples
+    --------
+    >>> import numpy as np, hinf_tracking as ht
+    >>> prob = ht.paper_example()
+    >>> curve = ht.norm_vs_lambda(prob, ht.PAPER_PRINTED["F"], [-0.5, 0.0, 0.5, 1.0])
+    >>> bool(np.isinf(curve[-1]))      # λ = 1: no correction, the leader's own dynamics
+    True
     """
     F = as_gain(F, problem)
     norms, _ = _norms_for(problem, F @ problem.C_tilde,

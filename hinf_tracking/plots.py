@@ -149,6 +149,15 @@ def plot_mode_sigmas(problem, F, gamma=None, omega=None, network="auto", ax=None
         Lines in order: one per mode, then the network (if drawn), then γ
         (if given).  Each mode's peak is marked with a dot (a separate
         ``Line2D`` with a single point, labelled with ``_``).
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import hinf_tracking as ht
+    >>> from hinf_tracking import plots
+    >>> fig = plots.plot_mode_sigmas(ht.paper_example(), ht.PAPER_PRINTED["F"], gamma=0.5)
+    >>> round(float(fig.axes[0].get_xlim()[1]), 6)   # stops at Nyquist, π rad/sample
+    3.141593
     """
     import control as ct
 

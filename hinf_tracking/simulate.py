@@ -92,6 +92,13 @@ def paper_disturbance(problem, steps):
     Returns
     -------
     ndarray, shape (steps, N-1, m_w)
+
+    Examples
+    --------
+    >>> import hinf_tracking as ht
+    >>> w = ht.paper_disturbance(ht.paper_example(), 300)
+    >>> w.shape, bool((w[201:] == 0).all())
+    ((300, 4, 1), True)
     """
     steps = as_nonneg_int(steps, "steps")
     k = np.arange(steps)[:, None]
