@@ -10,29 +10,21 @@ receives from node j (see :mod:`hinf_tracking.topology`).
 
 __version__ = "0.1.0"
 
-from .exceptions import *  # noqa: F401,F403
+from . import exceptions, topology
+from .exceptions import *  # noqa: F401,F403  (every error class at top level)
 from .examples import PAPER_ADJACENCY, PAPER_LEADER_A, PAPER_PRINTED, paper_example
 from .modes import decoupled_modes, mode_matrix, mode_norms, norm_vs_lambda
 from .network import Agreement, NetworkClosedLoop
 from .norms import STABILITY_TOL, hinfnorm
 from .problem import TrackingProblem
-from . import exceptions, topology
+from .simulate import Simulation, paper_disturbance, simulate
+from .synthesis import Design, synthesize, theorem2_certificate
+from .tuning import tune
 
 __all__ = [
     "TrackingProblem", "paper_example", "PAPER_PRINTED", "PAPER_ADJACENCY",
     "PAPER_LEADER_A", "hinfnorm", "STABILITY_TOL", "decoupled_modes", "mode_matrix",
-    "mode_norms", "norm_vs_lambda", "NetworkClosedLoop", "Agreement",
-    "exceptions", "topology",
+    "mode_norms", "norm_vs_lambda", "NetworkClosedLoop", "Agreement", "Design",
+    "synthesize", "theorem2_certificate", "tune", "Simulation", "paper_disturbance",
+    "simulate", "exceptions", "topology",
 ] + exceptions.__all__
-
-from .synthesis import Design, synthesize, theorem2_certificate  # noqa: E402
-
-__all__ += ["Design", "synthesize", "theorem2_certificate"]
-
-from .tuning import tune  # noqa: E402
-
-__all__ += ["tune"]
-
-from .simulate import Simulation, paper_disturbance, simulate  # noqa: E402
-
-__all__ += ["Simulation", "paper_disturbance", "simulate"]
