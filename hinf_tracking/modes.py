@@ -139,14 +139,19 @@ def mode_spectral_radii(problem, FC, lams):
     return np.max(np.abs(np.linalg.eigvals(stacks)), axis=1)
 
 
-def _norms_for(problem, FC, lams, tol, progress):
-    """Exact norms of the modes at `lams`, with one batched stability check."""
+def _norms_for(problem, FC, lams, tol, progress, radius=None):
+    """Exact norms of the modes at `lams`, with one batched stability check.
+
+    ``radius``: the spectral radii of these modes, when the caller already has
+    them (from :func:`mode_spectral_radii`).
+    """
     lams = np.asarray(lams)
     norms = np.empty(lams.size)
     fpeaks = np.empty(lams.size)
     if lams.size == 0:
         return norms, fpeaks
-    radius = mode_spectral_radii(problem, FC, lams)
+    if radius is None:
+        radius = mode_spectral_radii(problem, FC, lams)
     dt = problem.dt
     for k in _progress(range(lams.size), lams.size, progress):
         A, B, C, D = _mode_abcd(problem, FC, lams[k])

@@ -35,7 +35,7 @@ import scipy.optimize as opt
 
 from ._validation import as_gain, as_positive_int
 from .exceptions import InfeasibleError, ParameterError, TheoremNotApplicableError
-from .modes import _norms_for, mode_spectral_radii, unique_eigenvalues
+from .modes import _norms_for, mode_norms, mode_spectral_radii, unique_eigenvalues
 from .synthesis import Design
 from .norms import STABILITY_TOL
 
@@ -121,7 +121,7 @@ def _sqp_stage(problem, x0, lams, tol, rmax, maxiter, record, active_max=40):
         return jac
 
     def rad_cons(z):
-        return np.array([rmax - spectral_radius_and_gradient(problem, z[:-1], lams)[0]])
+        return np.array([rmax - _spectral_radius(problem, z[:-1].reshape(shape), lams)])
 
     def rad_jac(z):
         g = spectral_radius_and_gradient(problem, z[:-1], lams)[1]
@@ -271,15 +271,15 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
             raise ParameterError(f"radius_max must be in (0, 1], 'F0' or None; got "
                                  f"{radius_max!r}")
 
-    def evaluate(x):
-        evals[0] += 1
-        F = x.reshape(shape)
-        if _spectral_radius(problem, F, lams) > rmax:
-            return np.inf, None
-        return network_norm_and_gradient(problem, F, lams, tol)
-
     def f_only(x):
-        val, _ = evaluate(x)
+        # the exact network norm inside the decay-rate bound, inf outside; one
+        # batched eigenvalue call serves both the bound and the stability check
+        evals[0] += 1
+        FC = x.reshape(shape) @ problem.C_tilde
+        radii = mode_spectral_radii(problem, FC, lams)
+        if np.max(radii) > rmax:
+            return np.inf
+        val = float(np.max(_norms_for(problem, FC, lams, tol, False, radius=radii)[0]))
         if val < best["f"]:
             best.update(f=val, x=x.copy())
         return val
@@ -312,8 +312,7 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
                                     "fatol": 1e-12, "initial_simplex": simplex})
         stages.append(f"Nelder-Mead: {res.nit} iterations")
     F = best["x"].reshape(shape)
-    norms, _ = _norms_for(problem, F @ problem.C_tilde, np.asarray(problem.eigenvalues),
-                          tol, progress=False)
+    norms, _ = mode_norms(problem, F, tol=tol, progress=False)
     gamma = float(np.max(norms))
     status = (f"tuned from {f0:.6g} to {gamma:.6g} in {evals[0]} evaluations, "
               f"spectral radius <= {rmax:.6g} ("
