@@ -39,7 +39,8 @@ class Simulation:
     x : (steps+1, N-1, m0)
     z : (steps+1, N-1, n-1, m0)
     zeta : (steps+1, N-1, n*m0)
-        ``(z_i^1, ..., z_i^{n-1}, x_i)``, eq. (closed-loop-state).
+        ``(z_i^1, ..., z_i^{n-1}, x_i)``, eq. (closed-loop-state).  ``x`` and
+        ``z`` are views into it (the trajectories are stored once).
     rho : (steps+1, N-1, n*m0)
         ``zeta - theta``.
     e : (steps+1, N-1, p)
@@ -111,7 +112,7 @@ def paper_disturbance(problem, steps):
 def _disturbance(problem, disturbance, steps):
     shape = (steps, problem.n_followers, problem.m_w)
     if disturbance is None:
-        return lambda k: None, None
+        return lambda k: None
     if callable(disturbance):
         def get(k):
             wk = np.asarray(disturbance(k), dtype=float)
@@ -121,7 +122,7 @@ def _disturbance(problem, disturbance, steps):
             if not np.all(np.isfinite(wk)):
                 raise NonFiniteError(f"disturbance(k) must be finite, got NaN/inf at k={k}")
             return wk
-        return get, None
+        return get
     try:
         arr = np.asarray(disturbance, dtype=float)
     except (TypeError, ValueError):
@@ -133,7 +134,7 @@ def _disturbance(problem, disturbance, steps):
                              f"got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise NonFiniteError("disturbance must be finite, got NaN or inf")
-    return (lambda k: arr[k]), arr
+    return lambda k: arr[k]
 
 
 def _initial(value, name, shape):
@@ -192,7 +193,7 @@ def simulate(problem, F, steps, theta0, x0=None, z0=None, disturbance=None,
     theta = as_matrix(theta0, "theta0", shape=(order, 1)).ravel()
     x = _initial(x0, "x0", (nf, m0))
     z = _initial(z0, "z0", (nf, n - 1, m0)).reshape(nf, (n - 1) * m0)
-    get_w, w_arr = _disturbance(problem, disturbance, steps)
+    get_w = _disturbance(problem, disturbance, steps)
 
     # local controller (8) and estimator (9) blocks
     Ah = problem.leader_A
@@ -205,12 +206,12 @@ def simulate(problem, F, steps, theta0, x0=None, z0=None, disturbance=None,
     adj = problem.adjacency
     neigh = adj[1:, 1:]
     neigh = neigh.tocsr() if sp.issparse(neigh) else np.asarray(neigh)
-    deg_f = np.asarray(neigh.sum(axis=1)).ravel()
     c = problem.pinning
     kappa = problem.kappa
+    own = (np.asarray(neigh.sum(axis=1)).ravel() + c)[:, None]   # Σ_j a_ij + c_i
 
-    shapes = {"theta": (steps + 1, order), "x": (steps + 1, nf, m0),
-              "z": (steps + 1, nf, n - 1, m0), "zeta": (steps + 1, nf, order),
+    # x and z are returned as views into zeta = (z, x): stored once
+    shapes = {"theta": (steps + 1, order), "zeta": (steps + 1, nf, order),
               "e": (steps + 1, nf, problem.p)}
     out = {k: np.empty(s) for k, s in shapes.items()} if full else {}
     track = np.empty(steps + 1)
@@ -227,8 +228,6 @@ def simulate(problem, F, steps, theta0, x0=None, z0=None, disturbance=None,
         e_energy[k] = acc_e
         if full:
             out["theta"][k] = theta
-            out["x"][k] = x
-            out["z"][k] = z.reshape(nf, n - 1, m0)
             out["zeta"][k] = zeta
             out["e"][k] = ek
         if k == steps:
@@ -237,7 +236,7 @@ def simulate(problem, F, steps, theta0, x0=None, z0=None, disturbance=None,
         # what each follower measures and hears
         y = x @ E.T                                     # own output, sent to neighbours
         y_hat = np.outer(c, E @ theta[k_z:])            # leader's output, pinned only
-        eps = (deg_f[:, None] * y - neigh @ y + c[:, None] * y - y_hat) / kappa
+        eps = (own * y - neigh @ y - y_hat) / kappa
         u = x @ A_check.T + z @ A_nz.T - eps @ F_n.T    # local controller (8)
         z_next = x @ A_zx.T + z @ A_zz.T - eps @ F_z.T  # estimator (9)
         x_next = x @ Af.T + u                           # follower (3)
@@ -252,8 +251,11 @@ def simulate(problem, F, steps, theta0, x0=None, z0=None, disturbance=None,
         theta = Ah @ theta                              # leader (1)
         x, z = x_next, z_next
     if full:
-        rho_all = out["zeta"] - out["theta"][:, None, :]
-        return Simulation(out["theta"], out["x"], out["z"], out["zeta"], rho_all,
+        zeta_all = out["zeta"]
+        rho_all = zeta_all - out["theta"][:, None, :]
+        x_all = zeta_all[:, :, k_z:]
+        z_all = zeta_all[:, :, :k_z].reshape(steps + 1, nf, n - 1, m0)
+        return Simulation(out["theta"], x_all, z_all, zeta_all, rho_all,
                           out["e"], w_store, track, e_energy, w_energy, problem.dt)
     return Simulation(None, None, None, None, None, None, None, track, e_energy,
                       w_energy, problem.dt)
