@@ -159,8 +159,7 @@ def bench_synthesis():
     prob = ht.paper_example()
     rows = []
     t_paper, (n_paper, _) = timed(lambda: ht.NetworkClosedLoop(prob, F_PAPER).hinfnorm())
-    radius = float(np.max(ht.modes.mode_spectral_radii(prob, F_PAPER @ prob.C_tilde,
-                                                       prob.eigenvalues)))
+    radius = float(np.max(ht.ModeFamily(prob, F_PAPER).spectral_radii()))
     rows.append({"method": "paper's printed F", "certified": None, "achieved": n_paper,
                  "seconds": t_paper, "spectral_radius": radius})
     runs = [("theorem2, gamma=1, eps=0.25",

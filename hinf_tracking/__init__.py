@@ -13,9 +13,10 @@ __version__ = "0.1.0"
 from . import exceptions, topology
 from .exceptions import *  # noqa: F401,F403  (every error class at top level)
 from .examples import PAPER_ADJACENCY, PAPER_LEADER_A, PAPER_PRINTED, paper_example
+from .family import ModeFamily
 from .modes import decoupled_modes, mode_matrix, mode_norms, norm_vs_lambda
 from .network import Agreement, NetworkClosedLoop
-from .norms import STABILITY_TOL, hinfnorm
+from .norms import hinfnorm
 from .problem import TrackingProblem
 from .simulate import Simulation, paper_disturbance, simulate
 from .synthesis import Design, synthesize, theorem2_certificate
@@ -23,7 +24,7 @@ from .tuning import tune
 
 __all__ = [
     "TrackingProblem", "paper_example", "PAPER_PRINTED", "PAPER_ADJACENCY",
-    "PAPER_LEADER_A", "hinfnorm", "STABILITY_TOL", "decoupled_modes", "mode_matrix",
+    "PAPER_LEADER_A", "hinfnorm", "ModeFamily", "decoupled_modes", "mode_matrix",
     "mode_norms", "norm_vs_lambda", "NetworkClosedLoop", "Agreement", "Design",
     "synthesize", "theorem2_certificate", "tune", "Simulation", "paper_disturbance",
     "simulate", "exceptions", "topology",

@@ -157,3 +157,101 @@ def as_choice(value, name, choices):
 def as_gain(F, problem, name="F"):
     """The estimator gain F as an (n*m0, m_y) float array for `problem`."""
     return as_matrix(F, name, shape=(problem.order, problem.m_y))
+
+
+def is_discrete_dt(dt):
+    """Whether a python-control timebase is discrete: True or a positive number.
+
+    ``None`` (unspecified) and ``0`` are continuous time, as in python-control's
+    :func:`control.linfnorm`.
+    """
+    if dt is None or dt is False:
+        return False
+    return dt is True or float(dt) > 0
+
+
+def as_dt_value(dt):
+    """The sampling period as a float: 1.0 for ``dt=True`` (the only conversion)."""
+    return 1.0 if dt is True else float(dt)
+
+
+# -- helpers for hinf_tracking.simulate --------------------------------------
+
+def _real_array(value, name):
+    """`value` as a real float ndarray, type-checked only (no shape or finiteness check)."""
+    if isinstance(value, (str, bytes)) or value is None or sp.issparse(value):
+        raise InputTypeError(
+            f"{name} must be a real numeric array, got {type(value).__name__}")
+    try:
+        arr = np.asarray(value)
+    except Exception as exc:  # ragged lists and the like
+        raise InputTypeError(
+            f"{name} must be a real numeric array, got {type(value).__name__} "
+            f"that numpy cannot read ({exc})") from None
+    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number)
+                                   or arr.dtype == bool):
+        raise InputTypeError(
+            f"{name} must be a real numeric array, got {type(value).__name__} "
+            f"with dtype {arr.dtype}")
+    if np.iscomplexobj(arr):
+        if np.any(arr.imag != 0):
+            raise InputTypeError(f"{name} must be real, got complex entries")
+        arr = arr.real
+    return arr.astype(float, copy=False)
+
+
+def as_real_array(value, name):
+    """Return `value` as a finite, real float ndarray of any shape (no reshaping).
+
+    Refuses strings, None, sparse matrices, ragged or object input and complex
+    entries with a non-zero imaginary part (:class:`InputTypeError`), and NaN
+    or inf (:class:`NonFiniteError`).  Float64 input is not copied.
+    """
+    return check_finite(_real_array(value, name), name)
+
+
+def as_shaped_array(value, name, shapes, meaning=""):
+    """:func:`as_real_array`, requiring ``arr.shape`` to be one of `shapes`.
+
+    Nothing is reshaped: an array that merely has the right number of entries
+    (a transpose, a flattened copy) is refused with :class:`DimensionError`,
+    whose message names the argument, the accepted shapes (followed by
+    `meaning`, a short description of the axes) and the shape received.  The
+    type check comes first, then the shape, then finiteness.
+    """
+    arr = _real_array(value, name)
+    shapes = [tuple(s) for s in shapes]
+    if arr.shape not in shapes:
+        want = " or ".join(str(s) for s in shapes)
+        extra = f" {meaning}" if meaning else ""
+        raise DimensionError(f"{name} must have shape {want}{extra}, got shape {arr.shape}")
+    return check_finite(arr, name)
+
+
+def as_flag(value, name, allow_none=False):
+    """True or False (numpy booleans accepted), or None when allowed."""
+    if value is None and allow_none:
+        return None
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    extra = ", False or None" if allow_none else " or False"
+    raise InputTypeError(f"{name} must be True{extra}, got {value!r}")
+
+
+def as_str_choice(value, name, choices):
+    """:func:`as_choice` for strings: a non-string is an :class:`InputTypeError`."""
+    if not isinstance(value, str):
+        raise InputTypeError(
+            f"{name} must be one of {', '.join(repr(c) for c in choices)} (a string); "
+            f"got {type(value).__name__} {value!r}")
+    return as_choice(value, name, choices)
+
+
+def as_problem(value, name="problem"):
+    """A :class:`hinf_tracking.TrackingProblem` (anything else: InputTypeError)."""
+    from .problem import TrackingProblem   # late import: problem imports this module
+
+    if not isinstance(value, TrackingProblem):
+        raise InputTypeError(
+            f"{name} must be a hinf_tracking.TrackingProblem, got {type(value).__name__}")
+    return value

@@ -20,8 +20,8 @@ import scipy.sparse as sp
 
 from ._validation import as_choice, as_gain
 from .exceptions import TheoremNotApplicableError
-from .modes import decoupled_modes, mode_norms
-from .norms import hinfnorm_abcd
+from .family import ModeFamily
+from .norms import _check_stability_tol, check_tol, hinfnorm_abcd
 
 __all__ = ["NetworkClosedLoop", "Agreement"]
 
@@ -77,6 +77,9 @@ class NetworkClosedLoop:
     ----------
     problem : TrackingProblem
     F : array_like, shape (n*m0, m_y)
+    stability_tol : float or None, optional
+        Override of the stability rule of :mod:`hinf_tracking.norms`, used by
+        both views (None: the resolved rule).
 
     Attributes
     ----------
@@ -84,6 +87,8 @@ class NetworkClosedLoop:
     F : ndarray
     theorem1_applies : bool
         True when the follower graph is undirected (D̆ symmetric).
+    family : ModeFamily
+        The decoupled modes of this gain (AB13DD tolerance 1e-10).
 
     Notes
     -----
@@ -101,11 +106,25 @@ class NetworkClosedLoop:
     True
     """
 
-    def __init__(self, problem, F):
+    def __init__(self, problem, F, stability_tol=None):
         self.problem = problem
         self.F = as_gain(F, problem)
+        self.stability_tol = _check_stability_tol(stability_tol)
         self.theorem1_applies = bool(problem.is_undirected)
-        self._mode_cache = {}
+        self._families = {}
+
+    def family_at(self, tol=1e-10):
+        """The :class:`ModeFamily` of this gain with AB13DD tolerance `tol` (cached)."""
+        tol = check_tol(tol)
+        if tol not in self._families:
+            self._families[tol] = ModeFamily(self.problem, self.F, tol=tol,
+                                             stability_tol=self.stability_tol)
+        return self._families[tol]
+
+    @property
+    def family(self):
+        """The :class:`ModeFamily` of this gain (AB13DD tolerance 1e-10)."""
+        return self.family_at()
 
     @cached_property
     def A_sparse(self):
@@ -130,28 +149,34 @@ class NetworkClosedLoop:
 
     @cached_property
     def system(self):
-        """The stacked system of eq. (ErrorDynamics-2) as a ``control.StateSpace``."""
+        """The stacked system of eq. (ErrorDynamics-2) as a ``control.StateSpace``.
+
+        Named signals, with i the follower's node index (1..N-1): inputs
+        ``w[i,j]``, outputs ``e[i,j]``, states ``rho[i,j]``, so that
+        ``control.interconnect`` can connect it by name.
+        """
         import control as ct
 
-        return ct.ss(*self._dense_matrices(), self.problem.dt)
+        prob = self.problem
+        nodes = range(1, prob.N)
+        names = [[f"{s}[{i},{j}]" for i in nodes for j in range(k)]
+                 for s, k in (("w", prob.m_w), ("e", prob.p), ("rho", prob.order))]
+        return ct.ss(*self._dense_matrices(), prob.dt, inputs=names[0], outputs=names[1],
+                     states=names[2], name="network")
 
     @cached_property
     def modes(self):
         """The decoupled mode systems (see :func:`hinf_tracking.decoupled_modes`)."""
-        return decoupled_modes(self.problem, self.F)
+        return self.family.systems()
 
     def mode_norms(self, tol=1e-10, progress=None):
         """Exact norm and peak frequency of every mode (cached per `tol`)."""
-        if tol not in self._mode_cache:
-            self._mode_cache[tol] = mode_norms(self.problem, self.F, tol=tol,
-                                               progress=progress)
-        return self._mode_cache[tol]
+        return self.family_at(tol).norms(progress=progress)
 
     def _direct(self, tol):
-        if "system" in self.__dict__:
-            sys = self.system
-            return hinfnorm_abcd(sys.A, sys.B, sys.C, sys.D, self.problem.dt, tol)
-        return hinfnorm_abcd(*self._dense_matrices(), self.problem.dt, tol)
+        tol = check_tol(tol)
+        return hinfnorm_abcd(*self._dense_matrices(), self.problem.dt, tol,
+                             self.stability_tol)
 
     def hinfnorm(self, method="auto", tol=1e-10, progress=None):
         """H∞ norm of the network, ``‖T_ωe‖∞``.
@@ -188,9 +213,8 @@ class NetworkClosedLoop:
                 "D̆, which exists only when D̆ is symmetric. This graph has "
                 "directed follower links, so the largest mode norm is not the "
                 "network norm; use method='direct' (or 'auto')")
-        norms, fpeaks = self.mode_norms(tol, progress)
-        k = int(np.argmax(norms))
-        return float(norms[k]), float(fpeaks[k])
+        norm, fpeak, _ = self.family_at(tol).network_norm(progress)
+        return norm, fpeak
 
     def agreement(self, tol=1e-10):
         """Compare the per-mode norms with the direct network norm.

@@ -5,15 +5,62 @@ for an unstable system without poles on the stability boundary.
 :func:`hinfnorm` returns the H∞ norm: ``inf`` whenever the realisation is not
 internally stable, and AB13DD's peak gain otherwise.
 
-Stability boundary
-------------------
+The stability rule (one rule, used everywhere in the package)
+-------------------------------------------------------------
 The system is judged on the eigenvalues of its A matrix (so a hidden,
 uncontrollable or unobservable unstable mode gives ``inf``, as internal
-stability requires).  An eigenvalue counts as unstable when it lies on or
-outside the boundary up to ``stability_tol`` (default ``sqrt(eps) ≈ 1.5e-8``):
+stability requires).  Each computed eigenvalue λ_k gets
 
-* discrete time: ``|z| >= 1 - stability_tol``;
-* continuous time: ``Re(s) >= -stability_tol * max(1, |s|)``.
+* its distance to the boundary, ``d_k = 1 - |λ_k|`` (discrete time) or
+  ``d_k = -Re λ_k`` (continuous time), positive inside;
+* its own error bound, the one LAPACK's condition estimates give (LAPACK
+  Users' Guide, §4.8): ``r_k = max(n eps ‖A‖_F κ_k, 1000 eps s_k)``, with
+  ``κ_k = ‖x_k‖ ‖y_k‖ / |y_kᴴ x_k|`` the eigenvalue's condition number (right
+  and left eigenvectors x_k, y_k) and the floor's scale ``s_k = 1`` in
+  discrete time, ``max(1, |λ_k|)`` in continuous time.
+
+Then the pole is **inside** when ``d_k > r_k``, **outside** when
+``d_k < -r_k``, and **on the boundary** otherwise: the arithmetic cannot tell
+which side it is on.  The system is stable only when every pole is inside;
+then the norm is AB13DD's finite value, however close the poles are (a
+pole at ``1 - 1e-12`` gives a norm of about ``1e12``).  A pole on the boundary
+or outside gives ``inf``.  Defective or clustered eigenvalues on the boundary
+(a Jordan block at z = 1, a double integrator) have huge κ_k, hence a large
+r_k, and give ``inf``; a rotation on the unit circle has κ_k = 1 and
+``|d_k| ~ eps``, below the floor, and gives ``inf`` too.
+
+The floor ``1000 eps ≈ 2.2e-13`` is AB13DD's own resolution: closer than that,
+the norm ``~1/d`` is not determined to three digits by double precision, and
+AB13DD itself reports an infinite peak.
+
+``stability_tol`` (a number) overrides the rule with a fixed band: inside when
+``d_k > stability_tol`` (continuous time: ``stability_tol · max(1, |λ_k|)``),
+outside when ``d_k < -stability_tol``, on the boundary otherwise.
+
+How the reference tools decide (for comparison):
+
+=====================================  ==========================================
+tool                                   "unstable" when
+=====================================  ==========================================
+hinf_tracking (this module)            the boundary lies within the pole's own
+                                       error bound ``r_k``, or the pole is outside
+SLICOT AB13DD                          a pole within about ``1000 eps`` of the
+                                       boundary (then the peak is infinite)
+ControlSystems.jl ``hinfnorm``         the exact sign of ``d_k``, with a band of
+                                       1e-10 (continuous) / 1e-8 (discrete) for
+                                       poles on the boundary
+python-control ``system_norm``         ``np.isclose`` to the boundary (relative
+                                       1e-5, absolute 1e-8: about 1e-5 in
+                                       discrete time)
+hinf_tracking 0.1.0                    a fixed band ``d_k <= sqrt(eps) ≈ 1.5e-8``
+=====================================  ==========================================
+
+Timebase
+--------
+``dt=None`` (python-control's "unspecified timebase") is treated as
+continuous time, as python-control's own :func:`control.linfnorm` and
+:func:`control.system_norm` do (``isctime()`` is True for ``dt=None``); ``dt=0``
+is continuous time; ``True`` or a positive float is discrete time.
 
 Peak frequency
 --------------
@@ -29,12 +76,17 @@ ControlSystems.jl.
 import numpy as np
 import scipy.linalg as sla
 
+from ._validation import as_dt_value, is_discrete_dt
 from .exceptions import NormComputationError, NotLTIError, ParameterError, SolverNotInstalledError
 
-__all__ = ["hinfnorm", "STABILITY_TOL", "is_stable"]
+__all__ = ["hinfnorm", "is_stable", "pole_classes", "STABLE", "BOUNDARY", "UNSTABLE",
+           "RESOLUTION_FLOOR"]
 
-#: default tolerance of the stability boundary test
-STABILITY_TOL = float(np.sqrt(np.finfo(float).eps))
+EPS = float(np.finfo(float).eps)
+#: the smallest distance to the boundary that the rule resolves (see the docstring)
+RESOLUTION_FLOOR = 1000.0 * EPS
+#: classes returned by :func:`pole_classes`, ordered by severity
+STABLE, BOUNDARY, UNSTABLE = 0, 1, 2
 
 
 def _ab13dd():
@@ -47,57 +99,167 @@ def _ab13dd():
     return ab13dd
 
 
-def _dt_value(dt):
-    return 1.0 if dt is True else float(dt)
+def _check_stability_tol(stability_tol):
+    if stability_tol is None:
+        return None
+    if isinstance(stability_tol, bool) or not isinstance(
+            stability_tol, (int, float, np.integer, np.floating)) \
+            or not np.isfinite(stability_tol) or stability_tol < 0:
+        raise ParameterError(
+            "stability_tol must be None (the resolved rule) or a finite number >= 0, "
+            f"got {stability_tol!r}")
+    return float(stability_tol)
 
 
-def _inside(ev, discrete, stability_tol):
-    """The boundary test of the module docstring, on eigenvalues."""
-    if discrete:
-        return bool(np.all(np.abs(ev) < 1.0 - stability_tol))
-    return bool(np.all(ev.real < -stability_tol * np.maximum(1.0, np.abs(ev))))
+def _condition_numbers(X):
+    """κ_k = ‖x_k‖ ‖y_k‖ / |y_kᴴ x_k| from the right eigenvectors (batched).
+
+    The rows of X⁻¹ are the left eigenvectors scaled so that ``y_kᴴ x_k = 1``,
+    so κ_k is the product of the column norm of X and the row norm of X⁻¹.
+    A numerically singular X (a defective eigenvalue) gives κ = inf.
+    """
+    cols = np.linalg.norm(X, axis=-2)
+    try:
+        Xinv = np.linalg.inv(X)
+    except np.linalg.LinAlgError:
+        flat = X.reshape((-1,) + X.shape[-2:])
+        Xinv = np.empty_like(flat)
+        for k, Xk in enumerate(flat):
+            try:
+                Xinv[k] = np.linalg.inv(Xk)
+            except np.linalg.LinAlgError:
+                Xinv[k] = np.inf
+        Xinv = Xinv.reshape(X.shape)
+    with np.errstate(invalid="ignore", over="ignore"):
+        kappa = cols * np.linalg.norm(Xinv, axis=-1)
+    return np.where(np.isfinite(kappa), kappa, np.inf)
 
 
-def is_stable(A, discrete, stability_tol=STABILITY_TOL):
-    """Whether every eigenvalue of `A` is strictly inside the stability region."""
-    A = np.asarray(A, dtype=float)
-    return A.size == 0 or _inside(np.linalg.eigvals(A), discrete, stability_tol)
+def pole_classes(A, discrete, stability_tol=None):
+    """Classify the eigenvalues of A (or of a stack of matrices) by the rule above.
 
+    Parameters
+    ----------
+    A : array_like, shape (..., n, n)
+        One matrix or a stack; real or complex.
+    discrete : bool
+        Unit circle (True) or imaginary axis (False).
+    stability_tol : float or None, optional
+        None: the resolved rule of the module docstring; a number: the fixed
+        band override.
 
-def _unstable_fpeak(ev, discrete, dt, stability_tol):
-    """Frequency reported with an infinite norm (see module docstring)."""
-    if discrete:
-        on = np.abs(np.abs(ev) - 1.0) <= stability_tol
-        if np.any(on):
-            return float(np.min(np.abs(np.angle(ev[on])))) / _dt_value(dt)
+    Returns
+    -------
+    eigenvalues : ndarray, shape (..., n)
+    classes : ndarray of int, shape (..., n)
+        :data:`STABLE` (strictly inside beyond the error bound),
+        :data:`BOUNDARY` or :data:`UNSTABLE` (strictly outside).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hinf_tracking.norms import pole_classes
+    >>> pole_classes(np.diag([1 - 1e-9, 0.5]), discrete=True)[1].tolist()
+    [0, 0]
+    >>> pole_classes([[1.0, 1.0], [0.0, 1.0]], discrete=True)[1].tolist()  # Jordan block
+    [1, 1]
+    """
+    tol = _check_stability_tol(stability_tol)
+    A = np.asarray(A)
+    n = A.shape[-1]
+    if n == 0:
+        empty = np.zeros(A.shape[:-1], dtype=complex)
+        return empty, np.zeros(empty.shape, dtype=int)
+    if tol is None:
+        ev, X = np.linalg.eig(A)
     else:
-        on = np.abs(ev.real) <= stability_tol * np.maximum(1.0, np.abs(ev))
-        if np.any(on):
-            return float(np.min(np.abs(ev[on].imag)))
+        ev = np.linalg.eigvals(A)
+    dist = 1.0 - np.abs(ev) if discrete else -ev.real
+    scale = 1.0 if discrete else np.maximum(1.0, np.abs(ev))
+    if tol is None:
+        normA = np.linalg.norm(A, axis=(-2, -1))[..., None]
+        with np.errstate(invalid="ignore", over="ignore"):
+            bound = n * EPS * normA * _condition_numbers(X)
+        bound = np.maximum(np.where(np.isnan(bound), np.inf, bound),
+                           RESOLUTION_FLOOR * scale)
+    else:
+        bound = tol * scale
+    classes = np.where(dist > bound, STABLE, np.where(dist < -bound, UNSTABLE, BOUNDARY))
+    return ev, classes
+
+
+def is_stable(A, discrete, stability_tol=None):
+    """Whether every eigenvalue of `A` is strictly inside, by the module's rule.
+
+    Examples
+    --------
+    >>> from hinf_tracking.norms import is_stable
+    >>> is_stable([[1 - 1e-10]], discrete=True), is_stable([[0.0]], discrete=False)
+    (True, False)
+    """
+    A = np.asarray(A, dtype=float if not np.iscomplexobj(A) else complex)
+    if A.size == 0:
+        return True
+    return bool(np.all(pole_classes(A, discrete, stability_tol)[1] == STABLE))
+
+
+def unstable_fpeak(ev, classes, discrete, dt):
+    """The frequency reported with an infinite norm (see the module docstring)."""
+    on = classes == BOUNDARY
+    if np.any(on):
+        if discrete:
+            return float(np.min(np.abs(np.angle(ev[on])))) / as_dt_value(dt)
+        return float(np.min(np.abs(ev[on].imag)))
     return float("nan")
 
 
-def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=STABILITY_TOL,
-                  check_stability=True):
+def _peak_search(A, B, C, D, discrete, dt):
+    """σ_max at and around the poles nearest the boundary: a fallback for the
+    rare stable system within AB13DD's own boundary threshold."""
+    import scipy.optimize as opt
+
+    ev = np.linalg.eigvals(A)
+    n = A.shape[0]
+
+    def sigma(w):
+        z = np.exp(1j * w) if discrete else 1j * w
+        return float(sla.svdvals(C @ np.linalg.solve(z * np.eye(n) - A, B) + D)[0])
+
+    best, where = -1.0, 0.0
+    dist = 1.0 - np.abs(ev) if discrete else -ev.real
+    for k in np.argsort(dist)[:4]:
+        w0 = float(abs(np.angle(ev[k]) if discrete else ev[k].imag))
+        half = max(50.0 * abs(dist[k]), 1e-15)
+        res = opt.minimize_scalar(lambda w: -sigma(w), bounds=(w0 - half, w0 + half),
+                                  method="bounded", options={"xatol": 1e-3 * half})
+        for w in (w0, float(res.x)):
+            s = sigma(w)
+            if s > best:
+                best, where = s, abs(w)
+    return best, (where / as_dt_value(dt) if discrete else where)
+
+
+def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability=True):
     """H∞ norm and peak frequency of the realisation (A, B, C, D).
 
     ``dt`` is None or 0 for continuous time, True or a positive float for
     discrete time.  This is the matrix-level core of :func:`hinfnorm`; it
     skips building a StateSpace object, for loops over many small systems.
-    With ``check_stability=False`` the caller vouches that A is stable (it has
-    checked a whole batch of eigenvalues at once) and AB13DD is called directly.
+    With ``check_stability=False`` the caller vouches that A is stable by the
+    module's rule (it has classified a whole batch of eigenvalues at once)
+    and AB13DD is called directly.
     """
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float)
     C = np.asarray(C, dtype=float)
     D = np.asarray(D, dtype=float)
-    discrete = not (dt is None or dt is False or dt == 0)
+    discrete = is_discrete_dt(dt)
     n = A.shape[0]
     p, m = D.shape
     if n and check_stability:
-        ev = np.linalg.eigvals(A)
-        if not _inside(ev, discrete, stability_tol):
-            return float("inf"), _unstable_fpeak(ev, discrete, dt, stability_tol)
+        ev, classes = pole_classes(A, discrete, stability_tol)
+        if np.any(classes != STABLE):
+            return float("inf"), unstable_fpeak(ev, classes, discrete, dt)
     if p == 0 or m == 0:
         return 0.0, 0.0
     if n == 0 or not np.any(B) or not np.any(C):
@@ -108,10 +270,13 @@ def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=STABILITY_TOL,
                                  A, np.eye(n), B, C, D, tol)
     except Exception as exc:
         raise NormComputationError(
-            f"SLICOT AB13DD failed on a stable system of order {n} with tol={tol}: "
-            f"{exc}. A larger tol may help") from exc
+            f"SLICOT AB13DD did not converge on a stable system of order {n} "
+            f"(tol={tol}): {exc}") from exc
+    if not np.isfinite(gpeak):
+        # stable by our rule but inside AB13DD's own boundary threshold
+        return _peak_search(A, B, C, D, discrete, dt)
     if discrete and np.isfinite(fpeak):
-        fpeak = fpeak / _dt_value(dt)
+        fpeak = fpeak / as_dt_value(dt)
     return float(gpeak), float(fpeak)
 
 
@@ -132,18 +297,30 @@ def _as_statespace(sys):
         f"TransferFunction), or a list of them; got {type(sys).__name__}")
 
 
-def hinfnorm(sys, tol=1e-10, stability_tol=STABILITY_TOL):
+def check_tol(tol, name="tol"):
+    """AB13DD's relative accuracy: a number in [0, 1)."""
+    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.integer, np.floating)) \
+            or not 0 <= tol < 1:
+        raise ParameterError(f"{name} must be a number in [0, 1) (AB13DD's relative "
+                             f"accuracy), got {tol!r}")
+    return float(tol)
+
+
+def hinfnorm(sys, tol=1e-10, stability_tol=None):
     """H∞ norm of a linear time-invariant system.
 
     Parameters
     ----------
     sys : control.StateSpace, control.TransferFunction, or a list of them
         Continuous or discrete time, SISO or MIMO; static gains and systems
-        without states are allowed.
+        without states are allowed.  ``dt=None`` counts as continuous time
+        (as in python-control).
     tol : float, optional
         Relative accuracy passed to SLICOT AB13DD, ``0 <= tol < 1``.
-    stability_tol : float, optional
-        Tolerance of the stability boundary test (see the module docstring).
+    stability_tol : float or None, optional
+        None (default): the stability rule of the module docstring, decided
+        from each pole's own error bound.  A number: a fixed boundary band
+        (explicit override).
 
     Returns
     -------
@@ -175,6 +352,8 @@ def hinfnorm(sys, tol=1e-10, stability_tol=STABILITY_TOL):
     .. [1] N. A. Bruinsma and M. Steinbuch, "A fast algorithm to compute the
        H∞-norm of a transfer function matrix", Systems & Control Letters 14,
        287-293, 1990 (the algorithm of SLICOT AB13DD).
+    .. [2] E. Anderson et al., LAPACK Users' Guide, 3rd ed., SIAM, 1999, §4.8
+       (error bounds for the nonsymmetric eigenproblem).
 
     Examples
     --------
@@ -183,18 +362,15 @@ def hinfnorm(sys, tol=1e-10, stability_tol=STABILITY_TOL):
     (5.000000000000001, 0.0)
     >>> ht.hinfnorm(ct.ss(1.2, 1, 1, 0, True))[0]  # unstable
     inf
+    >>> norm, _ = ht.hinfnorm(ct.ss(1 - 1e-9, 1, 1, 0, True))  # stable, 1e-9 inside
+    >>> round(norm * 1e-9, 6)                                  # 1/(1 - a) = 1e9
+    1.0
     """
-    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.floating)) \
-            or not 0 <= tol < 1:
-        raise ParameterError(f"tol must be a number in [0, 1), got {tol!r}")
-    if isinstance(stability_tol, bool) or not isinstance(
-            stability_tol, (int, float, np.floating)) or not stability_tol >= 0:
-        raise ParameterError(f"stability_tol must be a number >= 0, got {stability_tol!r}")
+    check_tol(tol)
+    _check_stability_tol(stability_tol)
     if isinstance(sys, (list, tuple)):
         results = [hinfnorm(s, tol, stability_tol) for s in sys]
         return np.array(results, dtype=float).reshape(len(results), 2)
     ss = _as_statespace(sys)
-    # dt=None (python-control's "unspecified timebase") is treated as
-    # continuous time, dt=0 too; True or a positive float is discrete time.
-    dt = ss.dt if (ss.dt is True or (ss.dt not in (None, False) and ss.dt > 0)) else None
+    dt = ss.dt if is_discrete_dt(ss.dt) else None
     return hinfnorm_abcd(ss.A, ss.B, ss.C, ss.D, dt, tol, stability_tol)

@@ -24,6 +24,9 @@ from .exceptions import DimensionError, InputTypeError
 __all__ = ["TrackingProblem"]
 
 
+_KEEP = object()   # sentinel of TrackingProblem.replace: "keep this problem's value"
+
+
 class TrackingProblem:
     """Leader, followers and graph of the distributed H∞ tracking problem.
 
@@ -94,41 +97,84 @@ class TrackingProblem:
 
     def __init__(self, leader_A, m0, follower_A, B_w, adjacency, E, C, h,
                  dt=True, require_undirected=True):
-        self.leader_A = as_square(leader_A, "leader_A")
-        self.m0 = as_positive_int(m0, "m0")
+        set_ = object.__setattr__
+        set_(self, "leader_A", as_square(leader_A, "leader_A"))
+        set_(self, "m0", as_positive_int(m0, "m0"))
         order = self.leader_A.shape[0]
         if order % self.m0:
             raise DimensionError(
                 f"m0 must divide the order of leader_A; got m0 = {self.m0} and "
                 f"leader_A of order {order}")
-        self.order = order
-        self.n = order // self.m0
-        self.follower_A = as_matrix(follower_A, "follower_A", shape=(self.m0, self.m0))
-        self.B_w = as_matrix(B_w, "B_w", shape=(self.m0, None))
-        self.E = as_matrix(E, "E", shape=(None, self.m0))
-        self.C = as_matrix(C, "C", shape=(None, order))
-        self.h = as_positive_float(h, "h")
-        self.dt = as_dt(dt)
+        set_(self, "order", order)
+        set_(self, "n", order // self.m0)
+        set_(self, "follower_A", as_matrix(follower_A, "follower_A", shape=(self.m0, self.m0)))
+        set_(self, "B_w", as_matrix(B_w, "B_w", shape=(self.m0, None)))
+        set_(self, "E", as_matrix(E, "E", shape=(None, self.m0)))
+        set_(self, "C", as_matrix(C, "C", shape=(None, order)))
+        set_(self, "h", as_positive_float(h, "h"))
+        set_(self, "dt", as_dt(dt))
         if not isinstance(require_undirected, (bool, np.bool_)):
             raise InputTypeError(
                 f"require_undirected must be True or False, got {require_undirected!r}")
-        self.require_undirected = bool(require_undirected)
-        self.adjacency = topology.as_adjacency(adjacency)
+        set_(self, "require_undirected", bool(require_undirected))
+        set_(self, "adjacency", topology.as_adjacency(adjacency))
         topology.check_assumptions(self.adjacency, self.require_undirected)
 
-        self.N = self.adjacency.shape[0]
-        self.m_y = self.E.shape[0]
-        self.m_w = self.B_w.shape[1]
-        self.p = self.C.shape[0]
-        self.is_sparse = sp.issparse(self.adjacency)
-        self.is_undirected = topology.is_follower_symmetric(self.adjacency)
-        self.kappa0 = topology.kappa0(self.adjacency)
-        self.kappa = self.kappa0 + self.h
+        set_(self, "N", self.adjacency.shape[0])
+        set_(self, "m_y", self.E.shape[0])
+        set_(self, "m_w", self.B_w.shape[1])
+        set_(self, "p", self.C.shape[0])
+        set_(self, "is_sparse", sp.issparse(self.adjacency))
+        set_(self, "is_undirected", topology.is_follower_symmetric(self.adjacency))
+        set_(self, "kappa0", topology.kappa0(self.adjacency))
+        set_(self, "kappa", self.kappa0 + self.h)
         col = self.adjacency[1:, 0]
-        self.pinning = np.asarray(col.toarray() if sp.issparse(col) else col).ravel()
-        self.C_tilde = np.hstack([np.zeros((self.m_y, order - self.m0)), self.E])
-        self.B_hat_w = np.vstack([np.zeros((order - self.m0, self.m_w)), self.B_w])
-        self.D_breve = topology.d_breve(self.adjacency, self.h)
+        set_(self, "pinning", np.asarray(col.toarray() if sp.issparse(col) else col).ravel())
+        set_(self, "C_tilde", np.hstack([np.zeros((self.m_y, order - self.m0)), self.E]))
+        set_(self, "B_hat_w", np.vstack([np.zeros((order - self.m0, self.m_w)), self.B_w]))
+        set_(self, "D_breve", topology.d_breve(self.adjacency, self.h))
+        for value in self.__dict__.values():      # our own copies, made read-only
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+
+    # -- immutability -------------------------------------------------------
+    def __setattr__(self, name, value):
+        raise AttributeError(
+            f"TrackingProblem is immutable: cannot set {name!r}. Use "
+            f"problem.replace({name}=...) for a new, re-checked problem")
+
+    def __delattr__(self, name):
+        raise AttributeError(f"TrackingProblem is immutable: cannot delete {name!r}")
+
+    def replace(self, *, leader_A=_KEEP, m0=_KEEP, follower_A=_KEEP, B_w=_KEEP,
+                adjacency=_KEEP, E=_KEEP, C=_KEEP, h=_KEEP, dt=_KEEP,
+                require_undirected=_KEEP):
+        """A new problem with some inputs changed, checked like a fresh one.
+
+        Every derived quantity (κ, D̆, the λ_i, ...) is computed anew; nothing
+        is carried over from this problem.
+
+        Parameters
+        ----------
+        leader_A, m0, follower_A, B_w, adjacency, E, C, h, dt, require_undirected
+            As in the constructor; an argument left out keeps this problem's value.
+
+        Returns
+        -------
+        TrackingProblem
+
+        Examples
+        --------
+        >>> import hinf_tracking as ht
+        >>> prob = ht.paper_example()
+        >>> round(prob.replace(h=1.0).kappa, 6), round(prob.kappa, 6)
+        (4.4, 3.6)
+        """
+        given = dict(leader_A=leader_A, m0=m0, follower_A=follower_A, B_w=B_w,
+                     adjacency=adjacency, E=E, C=C, h=h, dt=dt,
+                     require_undirected=require_undirected)
+        args = {k: (getattr(self, k) if v is _KEEP else v) for k, v in given.items()}
+        return TrackingProblem(**args)
 
     # -- derived quantities, computed on first use ------------------------
     @property
@@ -143,33 +189,42 @@ class TrackingProblem:
 
     @cached_property
     def eigenvalues(self):
-        """Eigenvalues λ_i of D̆, ascending."""
-        return topology.breve_eigenvalues(self.D_breve, symmetric=self.is_undirected,
-                                          components=self.components)
+        """Eigenvalues λ_i of D̆, ascending (a read-only array)."""
+        ev = topology.breve_eigenvalues(self.D_breve, symmetric=self.is_undirected,
+                                        components=self.components)
+        ev.flags.writeable = False
+        return ev
 
     @cached_property
     def lambda_extremes(self):
-        """(λ_min, λ_max) of a symmetric D̆; sparse Lanczos for large sparse graphs."""
-        if "eigenvalues" in self.__dict__ or not self.is_undirected:
-            ev = np.real(self.eigenvalues)
-            return float(ev[0]), float(ev[-1])
-        return topology.extreme_breve_eigenvalues(self.D_breve, self.kappa)
+        """(λ_min, λ_max) of D̆ (real parts for a directed graph).
+
+        A dense D̆ takes them from :attr:`eigenvalues`; a sparse symmetric D̆
+        from the sparse extreme-eigenvalue route, which never forms D̆ densely.
+        """
+        if self.is_undirected and self.is_sparse:
+            return topology.extreme_breve_eigenvalues(self.D_breve, self.kappa)
+        ev = np.real(self.eigenvalues)
+        return float(ev[0]), float(ev[-1])
 
     @cached_property
     def lambda0(self):
         """``max_i |λ_i|`` (Theorem 2).  Never forms D̆ densely when it is sparse."""
-        if not self.is_undirected or "eigenvalues" in self.__dict__:
+        if not self.is_undirected:
             return float(np.max(np.abs(self.eigenvalues)))
         lo, hi = self.lambda_extremes
         return float(max(abs(lo), abs(hi)))
 
     @cached_property
     def is_detectable(self):
-        """Whether (C̃, Â) is detectable: PBH rank test at every |λ| >= 1."""
+        """Whether (C̃, Â) is detectable: PBH rank test at every eigenvalue of Â
+        that is not strictly inside the unit circle by the stability rule of
+        :mod:`hinf_tracking.norms`."""
+        from .norms import STABLE, pole_classes
+
         tol = 1e-9
-        for lam in np.linalg.eigvals(self.leader_A):
-            if abs(lam) < 1.0 - tol:
-                continue
+        ev, classes = pole_classes(self.leader_A, True)
+        for lam in ev[classes != STABLE]:
             pencil = np.vstack([lam * np.eye(self.order) - self.leader_A, self.C_tilde])
             sv = np.linalg.svd(pencil, compute_uv=False)
             if sv[-1] <= tol * max(1.0, sv[0]):

@@ -125,10 +125,9 @@ class Design:
     def spectral_radius(self):
         """Largest spectral radius over the modes: the slowest decay rate of the
         tracking error (the H∞ norm does not see modes that ω does not excite)."""
-        from .modes import mode_spectral_radii
+        from .family import ModeFamily
 
-        return float(np.max(mode_spectral_radii(self.problem, self.F @ self.problem.C_tilde,
-                                                self.problem.eigenvalues)))
+        return float(np.max(ModeFamily(self.problem, self.F).spectral_radii()))
 
     def summary(self):
         """A dict of the headline numbers (JSON-friendly)."""

@@ -119,7 +119,7 @@ def as_adjacency(adjacency):
     if hasattr(adjacency, "is_directed") and hasattr(adjacency, "edges"):
         mat = _networkx_to_sparse(adjacency)
     elif sp.issparse(adjacency):
-        mat = sp.csr_matrix(adjacency, dtype=float)
+        mat = sp.csr_matrix(adjacency, dtype=float, copy=True)   # our own copy
         mat.sum_duplicates()
         mat.eliminate_zeros()
     else:

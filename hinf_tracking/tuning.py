@@ -35,63 +35,62 @@ import scipy.optimize as opt
 
 from ._validation import as_gain, as_positive_int
 from .exceptions import InfeasibleError, ParameterError, TheoremNotApplicableError
-from .modes import _norms_for, mode_norms, mode_spectral_radii, unique_eigenvalues
+from .family import ModeFamily
+from .norms import STABLE
 from .synthesis import Design
-from .norms import STABILITY_TOL
 
 __all__ = ["tune", "network_norm_and_gradient", "spectral_radius_and_gradient",
            "observer_start"]
 
 
-def _dt(problem):
-    return 1.0 if problem.dt is True else float(problem.dt)
-
-
 def network_norm_and_gradient(problem, F, lams=None, tol=1e-10):
     """Exact ``max_i ‖T_i(F)‖∞`` and its subgradient with respect to F.
+
+    Parameters
+    ----------
+    problem : TrackingProblem
+    F : array_like, shape (n*m0, m_y)
+    lams : array_like, optional
+        The λ's to maximise over (default: the distinct eigenvalues of D̆).
+    tol : float, optional
+        AB13DD's relative accuracy.
 
     Returns
     -------
     value : float
         inf when some mode is unstable (the gradient is then None).
     grad : ndarray or None
-        Same shape as F.
+        Same shape as F (the gradient of the worst mode's norm).
+
+    Examples
+    --------
+    >>> import hinf_tracking as ht
+    >>> val, grad = ht.tuning.network_norm_and_gradient(ht.paper_example(),
+    ...                                                 ht.PAPER_PRINTED["F"])
+    >>> round(val, 4), grad.shape
+    (0.4132, (3, 1))
     """
-    F = np.asarray(F, dtype=float).reshape(problem.order, problem.m_y)
-    if lams is None:
-        lams, _ = unique_eigenvalues(problem.eigenvalues)
-    FC = F @ problem.C_tilde
-    norms, fpeaks = _norms_for(problem, FC, lams, tol, progress=False)
+    fam = ModeFamily(problem, np.reshape(F, (problem.order, problem.m_y)), tol=tol)
+    lams = fam.distinct[0] if lams is None else np.atleast_1d(np.asarray(lams))
+    norms, fpeaks = fam.curve(lams)
     k = int(np.argmax(norms))
     value = float(norms[k])
     if not np.isfinite(value):
         return value, None
-    return value, _mode_norm_gradient(problem, FC, lams[k], fpeaks[k])
+    return value, fam.norm_gradient(lams[k], fpeaks[k])
 
 
-def _mode_norm_gradient(problem, FC, lam, fpeak):
-    """Gradient of one mode's H∞ norm w.r.t. F at its peak frequency."""
-    A = problem.leader_A - (1.0 - lam) * FC
-    theta = fpeak * _dt(problem) if np.isfinite(fpeak) else np.pi
-    z = np.exp(1j * theta)
-    R = np.linalg.inv(z * np.eye(problem.order) - A)
-    Gz = problem.C @ R @ problem.B_hat_w
-    U, _, Vh = np.linalg.svd(Gz)
-    u, v = U[:, :1], Vh[:1, :].conj().T
-    X = problem.C_tilde @ R @ problem.B_hat_w @ v @ u.conj().T @ problem.C @ R
-    return -(1.0 - lam) * np.real(X).T
-
-
-def _sqp_stage(problem, x0, lams, tol, rmax, maxiter, record, active_max=40):
+def _sqp_stage(family, x0, lams, rmax, maxiter, record, active_max=40):
     """Epigraph SQP: minimise t subject to ‖T_i(F)‖ <= t and ρ(F) <= rmax.
 
     The nonsmooth max over modes becomes one smooth constraint per mode (the
     modes within a factor 0.5 of the largest at the start, at most
-    `active_max` of them), which SLSQP handles with the per-mode gradients.
+    `active_max` of them), which SLSQP handles with the per-mode gradients
+    of the mode family.
     """
+    problem = family.problem
     shape = (problem.order, problem.m_y)
-    FC0 = x0.reshape(shape) @ problem.C_tilde
-    norms0, _ = _norms_for(problem, FC0, lams, tol, progress=False)
+    norms0, _ = family.with_gain(x0.reshape(shape)).curve(lams)
     order = np.argsort(norms0)[::-1]
     active = lams[order[: max(1, min(active_max, int(np.sum(norms0 >= 0.5 * norms0.max()))))]]
     cache = {}
@@ -99,32 +98,32 @@ def _sqp_stage(problem, x0, lams, tol, rmax, maxiter, record, active_max=40):
     def modes_at(z):
         key = z[:-1].tobytes()
         if key not in cache:
-            F = z[:-1].reshape(shape)
-            FC = F @ problem.C_tilde
-            norms, fpeaks = _norms_for(problem, FC, active, tol, progress=False)
+            fam = family.with_gain(z[:-1].reshape(shape))
+            norms, fpeaks = fam.curve(active)
             cache.clear()
-            cache[key] = (F, FC, norms, fpeaks)
+            cache[key] = (fam, norms, fpeaks)
             record(z[:-1])
         return cache[key]
 
     def norm_cons(z):
-        _, _, norms, _ = modes_at(z)
+        _, norms, _ = modes_at(z)
         return z[-1] - np.where(np.isfinite(norms), norms, 1e6)
 
     def norm_jac(z):
-        _, FC, norms, fpeaks = modes_at(z)
+        fam, norms, fpeaks = modes_at(z)
         jac = np.zeros((active.size, z.size))
         for i, (lam, nrm, fp) in enumerate(zip(active, norms, fpeaks)):
             if np.isfinite(nrm):
-                jac[i, :-1] = -_mode_norm_gradient(problem, FC, lam, fp).ravel()
+                jac[i, :-1] = -fam.norm_gradient(lam, fp).ravel()
             jac[i, -1] = 1.0
         return jac
 
     def rad_cons(z):
-        return np.array([rmax - _spectral_radius(problem, z[:-1].reshape(shape), lams)])
+        fam = family.with_gain(z[:-1].reshape(shape))
+        return np.array([rmax - float(np.max(fam.spectral_radii(lams)))])
 
     def rad_jac(z):
-        g = spectral_radius_and_gradient(problem, z[:-1], lams)[1]
+        g = family.with_gain(z[:-1].reshape(shape)).radius_and_gradient(lams)[1]
         return np.concatenate([-g.ravel(), [0.0]])[None, :]
 
     t0 = float(np.max(norms0))
@@ -138,35 +137,22 @@ def _sqp_stage(problem, x0, lams, tol, rmax, maxiter, record, active_max=40):
     return res
 
 
-def _spectral_radius(problem, F, lams):
-    return float(np.max(mode_spectral_radii(problem, F @ problem.C_tilde, lams)))
-
-
 def spectral_radius_and_gradient(problem, F, lams):
-    """Largest spectral radius over the modes and its gradient with respect to F.
+    """Largest spectral radius over the modes at `lams` and its gradient in F.
 
-    For the eigenvalue z of largest modulus of mode k, with right and left
-    eigenvectors x, y and ``dA = -(1-λ_k) dF C̃``:
-    ``d|z| = Re(z̄ yᴴ dA x / (|z| yᴴ x))``, so
-    ``∂|z|/∂F = Re(c C̃ x yᴴ)ᵀ`` with ``c = -(1-λ_k) z̄ / (|z| yᴴ x)``.
+    See :meth:`hinf_tracking.family.ModeFamily.radius_and_gradient`.
+
+    Examples
+    --------
+    >>> import hinf_tracking as ht
+    >>> prob = ht.paper_example()
+    >>> rho, grad = ht.tuning.spectral_radius_and_gradient(prob, ht.PAPER_PRINTED["F"],
+    ...                                                    prob.eigenvalues)
+    >>> bool(rho < 1), grad.shape
+    (True, (3, 1))
     """
-    import scipy.linalg as sla
-
-    F = np.asarray(F, dtype=float).reshape(problem.order, problem.m_y)
-    FC = F @ problem.C_tilde
-    radii = mode_spectral_radii(problem, FC, lams)
-    k = int(np.argmax(radii))
-    lam = lams[k]
-    A = problem.leader_A - (1.0 - lam) * FC
-    w, vl, vr = sla.eig(A, left=True, right=True)
-    j = int(np.argmax(np.abs(w)))
-    z, x, y = w[j], vr[:, j:j + 1], vl[:, j:j + 1]
-    denom = (y.conj().T @ x).item()
-    if abs(z) == 0 or abs(denom) < 1e-14:
-        return float(radii[k]), np.zeros_like(F)
-    c = -(1.0 - lam) * np.conj(z) / (abs(z) * denom)
-    grad = np.real(c * (problem.C_tilde @ x @ y.conj().T)).T
-    return float(radii[k]), grad
+    F = np.reshape(np.asarray(F, dtype=float), (problem.order, problem.m_y))
+    return ModeFamily(problem, F).radius_and_gradient(lams)
 
 
 def observer_start(problem):
@@ -192,10 +178,11 @@ def observer_start(problem):
     A, C = problem.leader_A, problem.C_tilde
     X = sla.solve_discrete_are(A.T, C.T, np.eye(problem.order), np.eye(problem.m_y))
     K = A @ X @ C.T @ np.linalg.inv(C @ X @ C.T + np.eye(problem.m_y))
-    lams, _ = unique_eigenvalues(np.real(problem.eigenvalues))
+    fam = ModeFamily(problem, K)
+    lams = np.real(fam.distinct[0])
     s = 1.0 - lams
     scales = np.geomspace(1.0 / s.max(), 1.0 / s.min(), 200)
-    radii = [np.max(mode_spectral_radii(problem, c * K @ C, lams)) for c in scales]
+    radii = [np.max(fam.with_gain(c * K).spectral_radii(lams)) for c in scales]
     return scales[int(np.argmin(radii))] * K
 
 
@@ -256,11 +243,16 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
     F0 = as_gain(F0, problem, "F0")
     maxiter = as_positive_int(maxiter, "maxiter")
     t0 = time.perf_counter()
-    lams, _ = unique_eigenvalues(problem.eigenvalues)
+    family = ModeFamily(problem, F0, tol=tol)
+    lams = family.distinct[0]
     shape = F0.shape
     best = {"f": np.inf, "x": F0.ravel().copy()}
     evals = [0]
-    rho0 = _spectral_radius(problem, F0, lams)
+
+    def radius(x):
+        return float(np.max(family.with_gain(x.reshape(shape)).spectral_radii(lams)))
+
+    rho0 = radius(F0.ravel())
     if radius_max == "F0":
         rmax = rho0 if rho0 < 1.0 else 1.0
     elif radius_max is None:
@@ -275,11 +267,10 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
         # the exact network norm inside the decay-rate bound, inf outside; one
         # batched eigenvalue call serves both the bound and the stability check
         evals[0] += 1
-        FC = x.reshape(shape) @ problem.C_tilde
-        radii = mode_spectral_radii(problem, FC, lams)
-        if np.max(radii) > rmax:
+        fam = family.with_gain(x.reshape(shape))
+        if np.max(fam.spectral_radii(lams)) > rmax:
             return np.inf
-        val = float(np.max(_norms_for(problem, FC, lams, tol, False, radius=radii)[0]))
+        val = float(np.max(fam.curve(lams)[0]))
         if val < best["f"]:
             best.update(f=val, x=x.copy())
         return val
@@ -289,19 +280,20 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
     x = F0.ravel()
     stages = []
     if not np.isfinite(f0):
-        res = opt.minimize(lambda y: _spectral_radius(problem, y.reshape(shape), lams),
-                           x, method="Nelder-Mead",
+        res = opt.minimize(radius, x, method="Nelder-Mead",
                            options={"maxiter": 50 * maxiter, "xatol": 1e-10,
                                     "fatol": 1e-12})
         stages.append(f"stabilise: spectral radius {res.fun:.6g}")
         rmax = 1.0 if radius_max == "F0" else rmax
-        if res.fun >= min(rmax, 1.0 - STABILITY_TOL):
+        stable = bool(np.all(family.with_gain(res.x.reshape(shape)).classify(lams)[0]
+                             == STABLE))
+        if not stable or res.fun > rmax:
             raise InfeasibleError("F0 does not stabilise the modes and no stabilising "
                                   "gain was found from it", status=stages[-1],
                                   hint="start from an LMI design: synthesize(problem).F")
         x = res.x
         f_only(x)
-    res = _sqp_stage(problem, best["x"], lams, tol, rmax, maxiter, f_only)
+    res = _sqp_stage(family, best["x"], lams, rmax, maxiter, f_only)
     stages.append(f"SQP: {res.nit} iterations")
     if polish:
         scale = np.maximum(np.abs(best["x"]), 1e-3)
@@ -312,7 +304,8 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
                                     "fatol": 1e-12, "initial_simplex": simplex})
         stages.append(f"Nelder-Mead: {res.nit} iterations")
     F = best["x"].reshape(shape)
-    norms, _ = mode_norms(problem, F, tol=tol, progress=False)
+    final = family.with_gain(F)
+    norms, _ = final.norms(progress=False)
     gamma = float(np.max(norms))
     status = (f"tuned from {f0:.6g} to {gamma:.6g} in {evals[0]} evaluations, "
               f"spectral radius <= {rmax:.6g} ("
@@ -320,4 +313,4 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
     return Design(problem, F, gamma, "tune", status, norms,
                   solve_time=time.perf_counter() - t0, iterations=evals[0],
                   details={"F0": F0, "f0": f0, "radius_max": rmax,
-                           "spectral_radius": _spectral_radius(problem, F, lams)})
+                           "spectral_radius": float(np.max(final.spectral_radii(lams)))})

@@ -203,13 +203,112 @@ def test_bad_tol():
         ht.hinfnorm(ct.ss(0.5, 1, 1, 0, True), tol=2.0)
 
 
-def test_boundary_tolerance_is_documented_constant():
-    eps = ht.STABILITY_TOL
-    inside = ct.ss(1 - 10 * eps, 1, 1, 0, True)
-    on = ct.ss(1 - 0.1 * eps, 1, 1, 0, True)
-    assert np.isfinite(ht.hinfnorm(inside)[0])
-    assert ht.hinfnorm(on)[0] == np.inf
-    assert np.isfinite(ht.hinfnorm(on, stability_tol=0.0)[0])
+# --- the stability rule: decided from each pole's own error bound ----------------
+def _rtol(delta):
+    """Accuracy a near-boundary norm can have: the data's rounding, eps/δ."""
+    return 1e-9 + 50 * np.finfo(float).eps / delta
+
+
+@pytest.mark.parametrize("delta", [10.0**-k for k in range(3, 13)])
+def test_near_boundary_first_order_discrete(delta):
+    a = 1.0 - delta
+    exact = 1.0 / (1.0 - a)          # 1/(z - a) peaks at z = 1; 1 - a is exact in floats
+    norm, fpeak = ht.hinfnorm(ct.ss(a, 1, 1, 0, True))
+    assert norm == pytest.approx(exact, rel=_rtol(delta)) and fpeak == 0.0
+
+
+@pytest.mark.parametrize("delta", [10.0**-k for k in range(3, 13)])
+def test_near_boundary_first_order_continuous(delta):
+    norm, fpeak = ht.hinfnorm(ct.ss(-delta, 1, 1, 0))    # 1/(s + δ) peaks at ω = 0
+    assert norm == pytest.approx(1.0 / delta, rel=_rtol(delta)) and fpeak == 0.0
+
+
+@pytest.mark.parametrize("zeta", [10.0**-k for k in range(2, 11)])
+def test_lightly_damped_second_order_continuous(zeta):
+    # ωn²/(s² + 2ζωn s + ωn²), ωn = 1: peak 1/(2ζ sqrt(1-ζ²)) at sqrt(1-2ζ²)
+    sys = ct.ss([[0.0, 1.0], [-1.0, -2.0 * zeta]], [[0.0], [1.0]], [[1.0, 0.0]], 0)
+    norm, fpeak = ht.hinfnorm(sys)
+    assert norm == pytest.approx(1 / (2 * zeta * np.sqrt(1 - zeta**2)), rel=_rtol(zeta))
+    assert fpeak == pytest.approx(np.sqrt(1 - 2 * zeta**2), rel=1e-6)
+
+
+@pytest.mark.parametrize("zeta", [10.0**-k for k in range(2, 11)])
+def test_lightly_damped_second_order_discrete(zeta):
+    # the bilinear (Tustin) map sends the imaginary axis onto the unit circle,
+    # so the discretised resonance has exactly the continuous peak
+    G = ct.ss([[0.0, 1.0], [-1.0, -2.0 * zeta]], [[0.0], [1.0]], [[1.0, 0.0]], 0)
+    Gd = ct.sample_system(G, 0.5, method="bilinear")
+    assert np.max(np.abs(np.linalg.eigvals(Gd.A))) > 1 - 2 * zeta   # really near the circle
+    norm, _ = ht.hinfnorm(Gd)
+    assert norm == pytest.approx(1 / (2 * zeta * np.sqrt(1 - zeta**2)), rel=_rtol(zeta))
+
+
+def test_resonance_from_the_issue_is_finite():
+    # poles at -1e-9 ± j: 1/(s² + 2e-9 s + 1 + 1e-18), norm 1/(2e-9 · |j + 1e-9 + j|) ≈ 5e8
+    sys = ct.ss([[-1e-9, 1.0], [-1.0, -1e-9]], [[0.0], [1.0]], [[1.0, 0.0]], 0)
+    assert ht.hinfnorm(sys)[0] == pytest.approx(5e8, rel=1e-6)
+
+
+R = np.array([[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]])
+
+
+@pytest.mark.parametrize("A, dt, fpeak", [
+    ([[1.0]], True, 0.0),                         # pole at z = 1
+    ([[-1.0]], True, np.pi),                      # pole at z = -1
+    (R, True, 0.3),                               # rotation on the unit circle
+    ([[1.0, 1.0], [0.0, 1.0]], True, 0.0),        # Jordan block at z = 1
+    ([[0.0]], 0, 0.0),                            # integrator
+    ([[0.0, 1.0], [0.0, 0.0]], 0, 0.0),           # double integrator (Jordan at s = 0)
+    ([[0.0, 1.0], [-1.0, 0.0]], 0, 1.0),          # poles at ±j
+])
+def test_poles_on_the_boundary_give_inf(A, dt, fpeak):
+    n = np.shape(A)[0]
+    sys = ct.ss(A, np.ones((n, 1)), np.ones((1, n)), 0, dt)
+    norm, f = ht.hinfnorm(sys)
+    assert norm == np.inf and f == pytest.approx(fpeak, abs=1e-7)
+
+
+@pytest.mark.parametrize("A, dt", [([[1 + 1e-12]], True), ([[-(1 + 1e-12)]], True),
+                                   ([[1e-12]], 0), (1.001 * R, True)])
+def test_poles_just_outside_give_inf(A, dt):
+    n = np.shape(A)[0]
+    norm, f = ht.hinfnorm(ct.ss(A, np.ones((n, 1)), np.ones((1, n)), 0, dt))
+    assert norm == np.inf and np.isnan(f)
+
+
+def test_rule_classifies_from_the_error_bound():
+    from hinf_tracking.norms import BOUNDARY, RESOLUTION_FLOOR, STABLE, UNSTABLE, pole_classes
+
+    _, cls = pole_classes(np.diag([1 - 1e-9, 1 - 0.5 * RESOLUTION_FLOOR, 1 + 1e-9]), True)
+    assert cls.tolist() == [STABLE, BOUNDARY, UNSTABLE]
+    # a badly conditioned (nearly defective) pair 1e-6 inside: its own error
+    # bound eps‖A‖κ exceeds 1e-6, so it is not resolved as stable
+    T = np.array([[1.0, 1e12], [0.0, 1.0]]) * (1 - 1e-6)
+    T[1, 1] = 1 - 2e-6
+    assert np.max(pole_classes(T, True)[1]) == BOUNDARY
+    # the same eigenvalues, well conditioned, are stable
+    assert np.max(pole_classes(np.diag([1 - 1e-6, 1 - 2e-6]), True)[1]) == STABLE
+    # stacks are classified in one call
+    _, stack = pole_classes(np.stack([np.eye(2) * 0.5, np.eye(2)]), True)
+    assert stack.max(axis=1).tolist() == [STABLE, BOUNDARY]
+
+
+def test_stability_tol_is_an_explicit_override():
+    sys = ct.ss(1 - 1e-9, 1, 1, 0, True)
+    assert np.isfinite(ht.hinfnorm(sys)[0])
+    assert ht.hinfnorm(sys, stability_tol=1e-8)[0] == np.inf
+    assert np.isfinite(ht.hinfnorm(sys, stability_tol=0.0)[0])
+    with pytest.raises(ParameterError, match="stability_tol"):
+        ht.hinfnorm(sys, stability_tol=-1.0)
+    with pytest.raises(ParameterError, match="stability_tol"):
+        ht.hinfnorm(sys, stability_tol="small")
+
+
+def test_unspecified_timebase_is_continuous_as_in_python_control():
+    sys = ct.ss([[-0.5]], [[1.0]], [[1.0]], 0, None)
+    assert sys.dt is None
+    assert ht.hinfnorm(sys)[0] == pytest.approx(ct.linfnorm(sys)[0], rel=1e-9)
+    assert ht.hinfnorm(sys)[0] == pytest.approx(2.0, rel=1e-12)   # 1/(s + 0.5) at s = 0
 
 
 # --- frequency-grid lower bound ------------------------------------------------

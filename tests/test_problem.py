@@ -5,7 +5,7 @@ import pytest
 
 import hinf_tracking as ht
 from hinf_tracking.exceptions import (DimensionError, HinfTrackingError, InputTypeError,
-                                      NonFiniteError, ParameterError)
+                                      NonFiniteError, ParameterError, SpanningTreeError)
 
 from conftest import path_adjacency
 
@@ -76,3 +76,53 @@ def test_gain_shape_checked(paper):
 
 def test_repr(paper):
     assert "N=5" in repr(paper) and "undirected" in repr(paper)
+
+
+# --- immutability ----------------------------------------------------------------
+@pytest.mark.parametrize("name, value", [("h", 1.0), ("kappa", 5.0), ("D_breve", None),
+                                         ("eigenvalues", None), ("new_attribute", 1)])
+def test_attributes_are_read_only(paper, name, value):
+    paper.eigenvalues                      # a cached value is read-only too
+    with pytest.raises(AttributeError, match="immutable"):
+        setattr(paper, name, value)
+    with pytest.raises(AttributeError, match="immutable"):
+        delattr(paper, "h")
+
+
+def test_arrays_are_read_only_copies(paper):
+    A = np.array(ht.PAPER_LEADER_A)
+    prob = ht.TrackingProblem(A, 1, [[0.5]], [[1.5]], ht.PAPER_ADJACENCY, [[1.0]],
+                              0.15 * np.eye(3), h=0.2)
+    A[0, 0] = 7.0                          # the caller's array is not the problem's
+    assert prob.leader_A[0, 0] == 1.0
+    for arr in (prob.leader_A, prob.C_tilde, prob.D_breve, prob.eigenvalues, prob.pinning):
+        with pytest.raises(ValueError, match="read-only"):
+            arr[0] = 0.0
+
+
+@pytest.mark.parametrize("changes", [{"h": 1.0}, {"h": 0.05},
+                                     {"adjacency": np.where(ht.PAPER_ADJACENCY > 0, 1.0, 0.0)},
+                                     {"C": np.eye(3)}, {"dt": 0.1}])
+def test_replace_equals_a_fresh_problem(paper, changes):
+    args = dict(leader_A=ht.PAPER_LEADER_A, m0=1, follower_A=[[0.5]], B_w=[[1.5]],
+                adjacency=ht.PAPER_ADJACENCY, E=[[1.0]], C=0.15 * np.eye(3), h=0.2)
+    paper.eigenvalues, paper.lambda0      # cached on the old problem: must not leak
+    new = paper.replace(**changes)
+    fresh = ht.TrackingProblem(**{**args, **changes})
+    assert new is not paper
+    assert new.kappa == fresh.kappa and new.kappa0 == fresh.kappa0
+    np.testing.assert_array_equal(new.D_breve, fresh.D_breve)
+    np.testing.assert_array_equal(new.eigenvalues, fresh.eigenvalues)
+    assert new.lambda0 == fresh.lambda0 and new.dt == fresh.dt
+    assert paper.h == 0.2                  # the original is unchanged
+
+
+def test_replace_rechecks_and_refuses_unknown_keys(paper):
+    with pytest.raises(ParameterError, match="h"):
+        paper.replace(h=-1.0)
+    bad = np.array(ht.PAPER_ADJACENCY)
+    bad[1, 0] = bad[3, 0] = 0.0            # nobody hears the leader
+    with pytest.raises(SpanningTreeError):
+        paper.replace(adjacency=bad)
+    with pytest.raises(TypeError, match="kappa"):
+        paper.replace(kappa=4.0)           # derived quantities are not inputs

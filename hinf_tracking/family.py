@@ -1,0 +1,328 @@
+"""Theorem 1's mode family: the one owner of ``Â - (1-λ) F C̃``.
+
+For an undirected follower graph D̆ = Q Λ Qᵀ with Q orthogonal, the change of
+variables ρ̃ = (Qᵀ ⊗ I) ρ, ω̃ = (Qᵀ ⊗ I) ω turns the network error dynamics
+(ErrorDynamics-2) into N-1 independent systems
+
+    ρ̃_i(k+1) = (Â - (1 - λ_i) F C̃) ρ̃_i(k) + B̂ω ω̃_i(k),   ẽ_i = C ρ̃_i,
+
+and the network's H∞ norm is the largest mode norm.  :class:`ModeFamily`
+holds one gain F and owns everything about this family: the mode matrices,
+their realisations, the stability decision (the single rule of
+:mod:`hinf_tracking.norms`), the exact norms, the norm curve
+``g(λ) = ‖Â - (1-λ)FC̃‖∞`` at any λ, the batched spectral radii and the
+gradients with respect to F.  Every other module (modes, network,
+certificates, tune, plots, CLI) goes through it.
+
+Complex λ (directed follower graphs, ``require_undirected=False``): the mode
+is realised as a *real* system of order ``2 n m0`` (twice the inputs and
+outputs), ``[[Re A, -Im A], [Im A, Re A]]`` with B and C repeated
+block-diagonally.  By a unitary change of state, input and output coordinates
+it is ``diag(G_λ(z), conj(G_λ(conj z)))``: the same H∞ norm and stability as
+the complex mode.  On such graphs Theorem 1 does not hold (the largest mode
+norm is not the network norm).
+"""
+
+import numpy as np
+
+from ._validation import as_dt_value, as_gain
+from .norms import (STABLE, _check_stability_tol, check_tol, hinfnorm_abcd, pole_classes,
+                    unstable_fpeak)
+
+__all__ = ["ModeFamily", "unique_eigenvalues", "PROGRESS_MIN_MODES"]
+
+#: per-mode loops over more distinct modes than this show a tqdm progress bar
+#: (when ``progress`` is None and stderr is a terminal)
+PROGRESS_MIN_MODES = 2000
+
+
+def unique_eigenvalues(eigenvalues, rtol=1e-12):
+    """Group eigenvalues equal within ``rtol * max(1, |λ|)``.
+
+    Returns
+    -------
+    unique : ndarray
+        One representative per group, sorted (by real, then imaginary part).
+    inverse : ndarray of int
+        ``unique[inverse] ≈ eigenvalues``.
+
+    Examples
+    --------
+    >>> from hinf_tracking.family import unique_eigenvalues
+    >>> u, inv = unique_eigenvalues([0.5, 0.2, 0.5 + 1e-15])
+    >>> u.tolist(), inv.tolist()
+    ([0.2, 0.5], [1, 0, 1])
+    """
+    ev = np.asarray(eigenvalues)
+    if ev.size == 0:
+        return ev, np.zeros(0, dtype=int)
+    order = np.lexsort((np.imag(ev), np.real(ev)))
+    sorted_ev = ev[order]
+    gaps = np.abs(np.diff(sorted_ev))
+    scale = rtol * np.maximum(1.0, np.abs(sorted_ev[1:]))
+    new_group = np.concatenate([[True], gaps > scale])
+    group_id = np.cumsum(new_group) - 1
+    unique = sorted_ev[new_group]
+    inverse = np.empty(ev.size, dtype=int)
+    inverse[order] = group_id
+    return unique, inverse
+
+
+def _progress(iterable, total, progress, desc="mode norms"):
+    if progress is False or (progress is None and total <= PROGRESS_MIN_MODES):
+        return iterable
+    from tqdm.auto import tqdm
+
+    return tqdm(iterable, total=total, desc=desc, unit="mode",
+                disable=None if progress is None else False)
+
+
+def _realify(A, B, C):
+    Ar, Ai = A.real, A.imag
+    Ab = np.block([[Ar, -Ai], [Ai, Ar]])
+    Bb = np.block([[B, np.zeros_like(B)], [np.zeros_like(B), B]])
+    Cb = np.block([[C, np.zeros_like(C)], [np.zeros_like(C), C]])
+    return Ab, Bb, Cb
+
+
+def _readonly(arr):
+    arr = np.array(arr, dtype=float)
+    arr.flags.writeable = False
+    return arr
+
+
+class ModeFamily:
+    """The modes ``Â - (1-λ) F C̃`` of one gain F, for every λ.
+
+    Parameters
+    ----------
+    problem : TrackingProblem
+    F : array_like, shape (n*m0, m_y)
+        Any estimator gain; no synthesis is involved.
+    tol : float, optional
+        AB13DD's relative accuracy for every norm of this family.
+    stability_tol : float or None, optional
+        None: the resolved stability rule of :mod:`hinf_tracking.norms`; a
+        number: its fixed-band override.
+
+    Attributes
+    ----------
+    problem, F, FC, tol, stability_tol
+        ``FC = F @ problem.C_tilde``; F and FC are read-only arrays.
+
+    Notes
+    -----
+    Norms are cached per λ: asking again for a λ already computed (at any
+    point of the spectrum, or on a curve) costs nothing.
+
+    Examples
+    --------
+    >>> import hinf_tracking as ht
+    >>> prob = ht.paper_example()
+    >>> fam = ht.ModeFamily(prob, ht.PAPER_PRINTED["F"])
+    >>> norms, fpeaks = fam.norms()          # one per eigenvalue of D̆
+    >>> bool(abs(fam.g(prob.eigenvalues[-1]) - norms[-1]) < 1e-12)
+    True
+    """
+
+    def __init__(self, problem, F, *, tol=1e-10, stability_tol=None):
+        self._problem = problem
+        self._F = _readonly(as_gain(F, problem))
+        self._FC = _readonly(self._F @ problem.C_tilde)
+        self._tol = check_tol(tol)
+        self._stability_tol = _check_stability_tol(stability_tol)
+        self._cache = {}
+        self._distinct = None
+
+    # -- read-only state --------------------------------------------------
+    problem = property(lambda self: self._problem, doc="The TrackingProblem.")
+    F = property(lambda self: self._F, doc="The gain F (read-only).")
+    FC = property(lambda self: self._FC, doc="``F @ C_tilde`` (read-only).")
+    tol = property(lambda self: self._tol, doc="AB13DD's relative accuracy.")
+    stability_tol = property(lambda self: self._stability_tol,
+                             doc="None (resolved rule) or the fixed band.")
+
+    def with_gain(self, F):
+        """The same family for another gain (shares the distinct-λ bookkeeping)."""
+        other = ModeFamily(self._problem, F, tol=self._tol,
+                           stability_tol=self._stability_tol)
+        other._distinct = self._distinct
+        return other
+
+    @property
+    def sampling_period(self):
+        """The problem's sampling period as a float (1.0 for ``dt=True``)."""
+        return as_dt_value(self._problem.dt)
+
+    # -- the λ's ------------------------------------------------------------
+    @property
+    def eigenvalues(self):
+        """The λ_i of D̆, in the problem's order."""
+        return self._problem.eigenvalues
+
+    @property
+    def distinct(self):
+        """``(unique, inverse)``: the distinct λ's and the map back to the full list."""
+        if self._distinct is None:
+            self._distinct = unique_eigenvalues(self.eigenvalues)
+        return self._distinct
+
+    # -- matrices and systems ------------------------------------------------
+    def matrix(self, lam):
+        """``Â - (1 - λ) F C̃`` for one (real or complex) λ."""
+        return self._problem.leader_A - (1.0 - lam) * self._FC
+
+    def matrices(self, lams):
+        """The stack of mode matrices, shape ``(len(lams), order, order)``."""
+        lams = np.atleast_1d(np.asarray(lams))
+        base = self._problem.leader_A - self._FC
+        return base[None, :, :] + lams[:, None, None] * self._FC[None, :, :]
+
+    def realisation(self, lam):
+        """``(A, B, C, D)`` of the mode at λ, real (realified for complex λ)."""
+        prob = self._problem
+        A = self.matrix(lam)
+        if np.iscomplexobj(A) and np.any(A.imag != 0):
+            A, B, C = _realify(A, prob.B_hat_w, prob.C)
+        else:
+            A, B, C = np.real(A), prob.B_hat_w, prob.C
+        return A, B, C, np.zeros((C.shape[0], B.shape[1]))
+
+    def system(self, lam, name=None):
+        """The mode at λ as a discrete-time ``control.StateSpace`` with named
+        signals: inputs ``w[j]``, outputs ``e[j]``, states ``rho[j]`` (for a
+        complex λ, ``w_re[j]``/``w_im[j]`` and so on, in the realified order)."""
+        import control as ct
+
+        A, B, C, D = self.realisation(lam)
+        prob = self._problem
+        if A.shape[0] == prob.order:
+            names = [[f"{s}[{j}]" for j in range(k)]
+                     for s, k in (("w", prob.m_w), ("e", prob.p), ("rho", prob.order))]
+        else:
+            names = [[f"{s}_{part}[{j}]" for part in ("re", "im") for j in range(k)]
+                     for s, k in (("w", prob.m_w), ("e", prob.p), ("rho", prob.order))]
+        return ct.ss(A, B, C, D, prob.dt, inputs=names[0], outputs=names[1],
+                     states=names[2], name=name)
+
+    def systems(self):
+        """Every mode, in the order of ``problem.eigenvalues``, named ``mode[i]``."""
+        return [self.system(lam, name=f"mode[{i}]") for i, lam in enumerate(self.eigenvalues)]
+
+    # -- stability ---------------------------------------------------------------
+    def spectral_radii(self, lams=None):
+        """Spectral radius of every mode at `lams` (default: every λ_i), batched."""
+        lams = self.eigenvalues if lams is None else lams
+        lams = np.atleast_1d(np.asarray(lams))
+        if lams.size == 0:
+            return np.zeros(0)
+        return np.max(np.abs(np.linalg.eigvals(self.matrices(lams))), axis=1)
+
+    def classify(self, lams):
+        """Per-λ stability class (the worst pole's) and the eigenvalues, batched."""
+        lams = np.atleast_1d(np.asarray(lams))
+        ev, classes = pole_classes(self.matrices(lams), True, self._stability_tol)
+        return np.max(classes, axis=-1), ev, classes
+
+    # -- norms -------------------------------------------------------------------------
+    def _compute(self, lams, progress):
+        worst, ev, classes = self.classify(lams)
+        dt = self._problem.dt
+        out = []
+        for k in _progress(range(lams.size), lams.size, progress):
+            if worst[k] != STABLE:
+                out.append((float("inf"), unstable_fpeak(ev[k], classes[k], True, dt)))
+                continue
+            A, B, C, D = self.realisation(lams[k])
+            out.append(hinfnorm_abcd(A, B, C, D, dt, self._tol, check_stability=False))
+        return out
+
+    def _key(self, lam):
+        return complex(lam) if np.iscomplexobj(lam) and np.imag(lam) != 0 else float(np.real(lam))
+
+    def curve(self, lams, progress=False):
+        """Exact ``(norms, fpeaks)`` of the modes at arbitrary λ's (cached per λ)."""
+        lams = np.atleast_1d(np.asarray(lams))
+        keys = [self._key(lam) for lam in lams]
+        missing = sorted({k for k in keys if k not in self._cache},
+                         key=lambda k: (np.real(k), np.imag(k)))
+        if missing:
+            arr = np.array(missing)
+            for key, res in zip(missing, self._compute(arr, progress)):
+                self._cache[key] = res
+        res = np.array([self._cache[k] for k in keys], dtype=float).reshape(-1, 2)
+        return res[:, 0].copy(), res[:, 1].copy()
+
+    def g(self, lam):
+        """``g(λ) = ‖Â - (1-λ)FC̃‖∞`` at one λ (inf when the mode is not stable)."""
+        return float(self.curve([lam])[0][0])
+
+    def norms(self, lams=None, progress=None, dedupe_rtol=1e-12):
+        """Exact norm and peak frequency at every λ_i (or at `lams`).
+
+        λ's equal within `dedupe_rtol` are computed once; the stability of all
+        of them is decided in one batched call.
+        """
+        if lams is None and dedupe_rtol == 1e-12:
+            unique, inverse = self.distinct
+        else:
+            lams = self.eigenvalues if lams is None else np.asarray(lams)
+            unique, inverse = unique_eigenvalues(lams, dedupe_rtol)
+        norms, fpeaks = self.curve(unique, progress)
+        return norms[inverse], fpeaks[inverse]
+
+    def network_norm(self, progress=None):
+        """``(norm, fpeak, λ)`` of the worst mode: the network norm (Theorem 1)."""
+        unique, _ = self.distinct
+        norms, fpeaks = self.curve(unique, progress)
+        if norms.size == 0:
+            return 0.0, 0.0, float("nan")
+        k = int(np.argmax(norms))
+        return float(norms[k]), float(fpeaks[k]), unique[k]
+
+    # -- gradients with respect to F ---------------------------------------------------
+    def norm_gradient(self, lam, fpeak=None):
+        """Gradient of ``g(λ)`` with respect to F (real λ), at the peak frequency.
+
+        With ``R = (zI - A_λ)⁻¹`` at the peak ``z = e^{jθ}``, the top singular
+        pair ``G(z) v = σ u`` and ``dA_λ = -(1-λ) dF C̃``:
+        ``∂σ/∂F = -(1-λ) Re(C̃ R B̂ω v uᴴ C R)ᵀ``.
+        """
+        prob = self._problem
+        if fpeak is None:
+            fpeak = self.curve([lam])[1][0]
+        A = self.matrix(lam)
+        theta = fpeak * self.sampling_period if np.isfinite(fpeak) else np.pi
+        z = np.exp(1j * theta)
+        R = np.linalg.inv(z * np.eye(prob.order) - A)
+        U, _, Vh = np.linalg.svd(prob.C @ R @ prob.B_hat_w)
+        u, v = U[:, :1], Vh[:1, :].conj().T
+        X = prob.C_tilde @ R @ prob.B_hat_w @ v @ u.conj().T @ prob.C @ R
+        return -(1.0 - np.real(lam)) * np.real(X).T
+
+    def radius_and_gradient(self, lams=None):
+        """Largest spectral radius over the modes at `lams` and its gradient in F.
+
+        For the eigenvalue z of largest modulus of mode k, with right and left
+        eigenvectors x, y and ``dA = -(1-λ_k) dF C̃``:
+        ``∂|z|/∂F = Re(c C̃ x yᴴ)ᵀ`` with ``c = -(1-λ_k) z̄ / (|z| yᴴ x)``.
+        """
+        import scipy.linalg as sla
+
+        lams = self.distinct[0] if lams is None else np.atleast_1d(np.asarray(lams))
+        radii = self.spectral_radii(lams)
+        k = int(np.argmax(radii))
+        lam = lams[k]
+        w, vl, vr = sla.eig(self.matrix(lam), left=True, right=True)
+        j = int(np.argmax(np.abs(w)))
+        z, x, y = w[j], vr[:, j:j + 1], vl[:, j:j + 1]
+        denom = (y.conj().T @ x).item()
+        if abs(z) == 0 or abs(denom) < 1e-14:
+            return float(radii[k]), np.zeros_like(self._F)
+        c = -(1.0 - lam) * np.conj(z) / (abs(z) * denom)
+        grad = np.real(c * (self._problem.C_tilde @ x @ y.conj().T)).T
+        return float(radii[k]), grad
+
+    def __repr__(self):
+        return (f"ModeFamily(order={self._problem.order}, "
+                f"F={np.array2string(self._F.ravel(), precision=5)}, tol={self._tol:g})")
