@@ -207,7 +207,7 @@ def as_real_array(value, name):
     entries with a non-zero imaginary part (:class:`InputTypeError`), and NaN
     or inf (:class:`NonFiniteError`).  Float64 input is not copied.
     """
-    return check_finite(_real_array(value, name), name)
+    return _finite(_real_array(value, name), name)
 
 
 def as_shaped_array(value, name, shapes, meaning=""):
@@ -225,7 +225,14 @@ def as_shaped_array(value, name, shapes, meaning=""):
         want = " or ".join(str(s) for s in shapes)
         extra = f" {meaning}" if meaning else ""
         raise DimensionError(f"{name} must have shape {want}{extra}, got shape {arr.shape}")
-    return check_finite(arr, name)
+    return _finite(arr, name)
+
+
+def _finite(arr, name):
+    """:func:`check_finite` with a fast path (no index search) for finite arrays."""
+    if not np.isfinite(arr).all():
+        check_finite(arr, name)
+    return arr
 
 
 def as_flag(value, name, allow_none=False):
