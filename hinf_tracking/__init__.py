@@ -10,7 +10,7 @@ receives from node j (see :mod:`hinf_tracking.topology`).
 
 __version__ = "0.1.0"
 
-from . import exceptions, topology
+from . import certificates, exceptions, family, topology, tuning
 from .exceptions import *  # noqa: F401,F403  (every error class at top level)
 from .examples import PAPER_ADJACENCY, PAPER_LEADER_A, PAPER_PRINTED, paper_example
 from .family import ModeFamily
@@ -19,7 +19,8 @@ from .network import Agreement, NetworkClosedLoop
 from .norms import hinfnorm
 from .problem import TrackingProblem
 from .simulate import Simulation, paper_disturbance, simulate
-from .synthesis import Design, synthesize, theorem2_certificate
+from .design import Design
+from .synthesis import synthesize, theorem2_certificate
 from .tuning import tune
 
 __all__ = [
@@ -27,5 +28,5 @@ __all__ = [
     "PAPER_LEADER_A", "hinfnorm", "ModeFamily", "decoupled_modes", "mode_matrix",
     "mode_norms", "norm_vs_lambda", "NetworkClosedLoop", "Agreement", "Design",
     "synthesize", "theorem2_certificate", "tune", "Simulation", "paper_disturbance",
-    "simulate", "exceptions", "topology",
+    "simulate", "exceptions", "topology", "family", "certificates", "tuning",
 ] + exceptions.__all__

@@ -37,7 +37,7 @@ from ._validation import as_gain, as_positive_int
 from .exceptions import InfeasibleError, ParameterError, TheoremNotApplicableError
 from .family import ModeFamily
 from .norms import STABLE
-from .synthesis import Design
+from .design import Design
 
 __all__ = ["tune", "network_norm_and_gradient", "spectral_radius_and_gradient",
            "observer_start"]

@@ -1,0 +1,92 @@
+"""Certificates: every design is re-checked in numpy before it is returned.
+
+A certificate is: the LMI matrices, rebuilt in numpy (:mod:`hinf_tracking.lmi`)
+from the returned variables, hold with a margin ``CHECK_MARGIN · max(1, ‖P‖₂)``;
+every decoupled mode is stable by the stability rule of
+:mod:`hinf_tracking.norms`; and the exact per-mode H∞ norms (AB13DD, through
+:class:`hinf_tracking.family.ModeFamily`) are at most the certified γ.  A point
+that fails any of these raises :class:`CertificateError`.
+"""
+
+import numpy as np
+
+from . import lmi
+from .exceptions import CertificateError
+from .family import ModeFamily
+from .solvers import CHECK_MARGIN
+
+__all__ = ["mode_certificate", "certify_theorem2", "certify_spectrum", "HINT"]
+
+#: what to try when no certified solution is found
+HINT = ("raise gamma, try another eps (or eps=None to optimise it), raise p_max, "
+        "and check that (C_tilde, A_hat) is detectable")
+
+
+def mode_certificate(problem, F, gamma):
+    """The exact mode norms of F, or CertificateError if one is unstable or above γ.
+
+    Examples
+    --------
+    >>> import hinf_tracking as ht
+    >>> norms = ht.certificates.mode_certificate(ht.paper_example(),
+    ...                                          ht.PAPER_PRINTED["F"], 1.0)
+    >>> bool(norms.max() < 1.0)
+    True
+    """
+    norms, _ = ModeFamily(problem, F).norms()
+    if not np.all(np.isfinite(norms)):
+        raise CertificateError("a decoupled mode is not Schur stable with this F",
+                               status="mode check failed", hint=HINT)
+    if np.max(norms) > gamma * (1 + 1e-9):
+        raise CertificateError(
+            f"the largest mode norm {np.max(norms):.6g} exceeds the certified "
+            f"gamma {gamma:.6g}", status="mode check failed", hint=HINT)
+    return norms
+
+
+def certify_theorem2(problem, P, V, eps, gamma):
+    """Re-check Theorem 2's LMIs in numpy; return ``(F, margin, mode_norms)``.
+
+    Raises
+    ------
+    CertificateError
+        An LMI fails its margin, P is not positive definite, a mode is not
+        stable, or a mode norm exceeds γ.
+    """
+    P = 0.5 * (np.asarray(P, float) + np.asarray(P, float).T)
+    V = np.asarray(V, float)
+    scale = max(1.0, float(np.linalg.norm(P, 2)))
+    m16, m17 = lmi.theorem2_lmis(lmi.NUMPY, problem, P, V, float(eps), 1.0 / gamma**2,
+                                 gamma**2)
+    top = lmi.max_eig(m16)
+    low17 = lmi.min_eig(m17)
+    if lmi.min_eig(P) <= 0 or top >= -CHECK_MARGIN * scale \
+            or low17 <= CHECK_MARGIN * scale:
+        raise CertificateError(
+            f"Theorem 2 LMIs fail the numpy re-check at gamma={gamma:.6g}: "
+            f"max eig (16) = {top:.3g}, min eig (17) = {low17:.3g}, "
+            f"required margin {CHECK_MARGIN * scale:.3g}",
+            status="certificate failed", hint=HINT)
+    F = np.linalg.solve(P, V)
+    norms = mode_certificate(problem, F, gamma)
+    return F, max(top, -low17) / scale, norms
+
+
+def certify_spectrum(problem, G, W, P_list, lams, gamma):
+    """Re-check the spectrum LMIs in numpy; return ``(F, margin, mode_norms)``."""
+    G = np.asarray(G, float)
+    W = np.asarray(W, float)
+    scale = max([1.0, float(np.linalg.norm(G, 2))]
+                + [float(np.linalg.norm(Pi, 2)) for Pi in P_list])
+    low = min(lmi.min_eig(lmi.spectrum_lmi(lmi.NUMPY, problem, G, W, Pi, lam, gamma))
+              for Pi, lam in zip(P_list, lams))
+    if low <= CHECK_MARGIN * scale:
+        raise CertificateError(
+            f"spectrum LMIs fail the numpy re-check at gamma={gamma:.6g}: min eig "
+            f"{low:.3g}, required margin {CHECK_MARGIN * scale:.3g}",
+            status="certificate failed", hint=HINT)
+    F = np.linalg.solve(G, W)
+    norms = mode_certificate(problem, F, gamma)
+    return F, -low / scale, norms
+
+

@@ -1,0 +1,150 @@
+"""ModeFamily: the one owner of Theorem 1's modes, near the stability boundary too.
+
+Independent references here are computed without the package's norm code:
+slycot's AB13DD called directly on hand-built mode matrices, scipy's sparse
+Lanczos for λ_max, and frequency sweeps of the transfer function.
+"""
+
+import control as ct
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from slycot import ab13dd
+
+import hinf_tracking as ht
+from hinf_tracking.tuning import network_norm_and_gradient
+
+from conftest import path_adjacency
+
+F_SMALL = 0.3 * np.array(ht.PAPER_PRINTED["F"])
+
+
+def weak_problem(adjacency):
+    """The issue's set-up: paper leader, A = 0.7, B_w = 1.5, E = 1, C = 0.15 I, h = 0.2."""
+    return ht.TrackingProblem(ht.PAPER_LEADER_A, 1, [[0.7]], [[1.5]], adjacency, [[1.0]],
+                              0.15 * np.eye(3), h=0.2)
+
+
+def raw_ab13dd(A, prob):
+    """AB13DD on a mode with no stability test of ours in between."""
+    n = A.shape[0]
+    return ab13dd("D", "I", "S", "Z", n, prob.m_w, prob.p, A, np.eye(n), prob.B_hat_w,
+                  prob.C, np.zeros((prob.p, prob.m_w)), 1e-10)
+
+
+def sweep(A, prob, omegas):
+    """max σ(C (e^{jω} I - A)⁻¹ B̂ω) over a frequency grid: a lower bound of the norm."""
+    eye = np.eye(A.shape[0])
+    return max(np.linalg.norm(prob.C @ np.linalg.solve(np.exp(1j * w) * eye - A,
+                                                       prob.B_hat_w), 2) for w in omegas)
+
+
+def ring(n_followers, pins):
+    N = n_followers + 1
+    i = np.arange(1, N)
+    j = np.where(i == N - 1, 1, i + 1)
+    rows = np.concatenate([i, j, pins])
+    cols = np.concatenate([j, i, np.zeros(len(pins), dtype=int)])
+    return sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(N, N))
+
+
+# --- the family itself ----------------------------------------------------------
+def test_matrices_and_systems_follow_the_formula(paper, paper_F):
+    fam = ht.ModeFamily(paper, paper_F)
+    FC = paper_F @ paper.C_tilde
+    lams = np.array([-0.7, 0.1, 0.9])
+    for lam, M in zip(lams, fam.matrices(lams)):
+        np.testing.assert_allclose(M, np.array(ht.PAPER_LEADER_A) - (1 - lam) * FC,
+                                   atol=1e-15)
+    sys = fam.system(0.1, name="m")
+    assert sys.input_labels == ["w[0]"] and sys.output_labels == ["e[0]", "e[1]", "e[2]"]
+    assert sys.state_labels == ["rho[0]", "rho[1]", "rho[2]"] and sys.name == "m"
+    with pytest.raises(ValueError, match="read-only"):
+        fam.F[0, 0] = 1.0
+
+
+def test_distinct_lambdas_map_back(paper_F):
+    prob = weak_problem(path_adjacency(4))
+    prob_ring = weak_problem(ring(8, np.arange(1, 9)))   # circulant: repeated pairs
+    for p in (prob, prob_ring):
+        fam = ht.ModeFamily(p, paper_F)
+        unique, inverse = fam.distinct
+        np.testing.assert_allclose(unique[inverse], p.eigenvalues, atol=1e-12)
+        norms, _ = fam.norms()
+        np.testing.assert_allclose(norms, fam.curve(p.eigenvalues)[0], rtol=1e-12)
+    assert ht.ModeFamily(prob_ring, paper_F).distinct[0].size < prob_ring.n_followers
+
+
+def test_curve_is_cached_and_matches_hinfnorm(paper, paper_F):
+    fam = ht.ModeFamily(paper, paper_F)
+    lams = np.linspace(-0.9, 0.99, 7)
+    first = fam.curve(lams)[0]
+    assert fam.curve(lams[::-1])[0].tolist() == first[::-1].tolist()
+    for lam, val in zip(lams, first):
+        assert val == pytest.approx(ht.hinfnorm(fam.system(lam))[0], rel=1e-12)
+    assert fam.g(1.0) == np.inf                    # the leader's own marginal dynamics
+
+
+def test_norm_and_radius_gradients_match_finite_differences(paper, paper_F):
+    fam = ht.ModeFamily(paper, paper_F)
+    lam = paper.eigenvalues[-1]
+    grad = fam.norm_gradient(lam)
+    rho, rgrad = fam.radius_and_gradient()
+    h = 1e-7
+    for i in range(paper_F.size):
+        dF = np.zeros_like(paper_F)
+        dF.flat[i] = h
+        plus, minus = fam.with_gain(paper_F + dF), fam.with_gain(paper_F - dF)
+        fd = (plus.g(lam) - minus.g(lam)) / (2 * h)
+        assert grad.flat[i] == pytest.approx(fd, rel=1e-4, abs=1e-6)
+        fd_r = (np.max(plus.spectral_radii()) - np.max(minus.spectral_radii())) / (2 * h)
+        assert rgrad.flat[i] == pytest.approx(fd_r, rel=1e-4, abs=1e-6)
+
+
+# --- every route gives the same answer near the boundary -------------------------
+def test_every_route_agrees_on_a_near_boundary_gain():
+    prob = weak_problem(path_adjacency(3, pin=1e-6))
+    fam = ht.ModeFamily(prob, F_SMALL)
+    lam = prob.eigenvalues[-1]
+    radius = fam.spectral_radii([lam])[0]
+    assert 1e-9 < 1 - radius < ht.norms.RESOLUTION_FLOOR * 1e5   # closer than 1.5e-8
+    ref, _ = raw_ab13dd(fam.matrix(lam), prob)
+    routes = {
+        "hinfnorm": ht.hinfnorm(fam.system(lam))[0],
+        "mode_norms": ht.mode_norms(prob, F_SMALL)[0][-1],
+        "network (modes)": ht.NetworkClosedLoop(prob, F_SMALL).hinfnorm()[0],
+        "network (direct)": ht.NetworkClosedLoop(prob, F_SMALL).hinfnorm("direct")[0],
+        "norm_vs_lambda": ht.norm_vs_lambda(prob, F_SMALL, [lam], tol=1e-10)[0],
+        "tune's evaluation": network_norm_and_gradient(prob, F_SMALL)[0],
+        "certificate": ht.certificates.mode_certificate(prob, F_SMALL, 2 * ref).max(),
+        "family": fam.network_norm()[0],
+    }
+    assert np.isfinite(ref) and ref > 100
+    for name, value in routes.items():
+        assert value == pytest.approx(ref, rel=1e-6), name
+
+
+# --- large weakly pinned networks (issue: ring of 5,000, path of 3,000) ----------
+@pytest.mark.parametrize("adjacency, shape", [
+    (ring(5000, [1, 2501]), "ring of 5000, two pins"),
+    (sp.csr_matrix(path_adjacency(3000)), "path of 3000, pinned at one end"),
+])
+def test_large_weakly_pinned_networks_have_a_finite_exact_norm(adjacency, shape):
+    prob = weak_problem(adjacency)
+    norm, fpeak = ht.NetworkClosedLoop(prob, F_SMALL).hinfnorm()
+    # independent: λ_max by sparse shift-invert Lanczos on κ(I - D̆), the mode
+    # matrix written out, AB13DD called directly, and a frequency sweep
+    M = (sp.identity(prob.n_followers) - prob.D_breve).tocsc() * prob.kappa
+    mu_min = spla.eigsh(M, k=1, sigma=0.0, which="LM", return_eigenvectors=False)[0]
+    lam_max = 1 - mu_min / prob.kappa
+    A = np.array(ht.PAPER_LEADER_A) - (1 - lam_max) * F_SMALL @ np.array([[0, 0, 1.0]])
+    assert 1 - np.max(np.abs(np.linalg.eigvals(A))) < 1.5e-8, shape   # inside old band
+    ref, ref_peak = raw_ab13dd(A, prob)
+    assert np.isfinite(norm), shape
+    assert norm == pytest.approx(ref, rel=1e-6), shape
+    grid = np.concatenate([np.geomspace(1e-9, np.pi, 4000), ref_peak * np.linspace(0.9, 1.1, 2001)])
+    low = sweep(A, prob, grid)
+    # the norm is determined only to about eps / (1 - ρ) ≈ 3e-8 this close to the circle
+    assert low <= norm * (1 + 1e-6)
+    assert low >= norm * (1 - 1e-4)
