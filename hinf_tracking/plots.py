@@ -14,7 +14,7 @@ Energy plot (the paper's Fig. 6): the paper's caption plots ``Σ eᵀe`` against
 
 import numpy as np
 
-from ._validation import as_gain, as_positive_float
+from ._validation import as_dt_value, as_gain, as_positive_float
 from .exceptions import DimensionError
 from .modes import decoupled_modes, mode_norms, norm_vs_lambda
 
@@ -44,7 +44,7 @@ def _time_label(dt):
 
 def nyquist_frequency(dt):
     """π/dt (π rad/sample for ``dt=True``)."""
-    return np.pi if dt is True else np.pi / float(dt)
+    return np.pi / as_dt_value(dt)
 
 
 def _freq_unit(dt):
