@@ -109,6 +109,13 @@ def test_cluster_equals_serial(client, serial_toy):
     pd.testing.assert_frame_equal(df, serial_toy)        # rows, order and dtypes
 
 
+def test_scheduler_address(client, serial_toy):
+    """An address string: run_study connects its own Client and closes it."""
+    df = run_study(toy, CASES, scheduler=client.scheduler.address, progress=False)
+    pd.testing.assert_frame_equal(df, serial_toy)
+    assert client.status == "running"
+
+
 def test_paper_study_on_the_cluster_equals_serial(client):
     cases = [{"graph": g, "n_followers": 5, "pin_fraction": 0.4, "seed": s,
               "failures": f} for g in ("ring", "complete") for s in (0, 1)
