@@ -11,7 +11,8 @@ import numbers
 import numpy as np
 import scipy.sparse as sp
 
-from .exceptions import DimensionError, InputTypeError, NonFiniteError, ParameterError
+from .exceptions import (DimensionError, InputTypeError, NonFiniteError, ParameterError,
+                         TheoremNotApplicableError)
 
 __all__ = []  # private module
 
@@ -155,7 +156,12 @@ def as_choice(value, name, choices):
 
 
 def as_gain(F, problem, name="F"):
-    """The estimator gain F as an (n*m0, m_y) float array for `problem`."""
+    """The estimator gain F as an (n*m0, m_y) float array for `problem`.
+
+    `problem` is checked first (:func:`as_problem`), so that a wrong problem
+    is reported as such and not as an AttributeError.
+    """
+    problem = as_problem(problem)
     return as_matrix(F, name, shape=(problem.order, problem.m_y))
 
 
@@ -262,3 +268,219 @@ def as_problem(value, name="problem"):
         raise InputTypeError(
             f"{name} must be a hinf_tracking.TrackingProblem, got {type(value).__name__}")
     return value
+
+
+# -- numerical tolerances ------------------------------------------------------
+
+def as_tol(value, name="tol"):
+    """AB13DD's relative accuracy: a real number in ``[0, 1)``.
+
+    The one check of every ``tol`` handed to SLICOT AB13DD
+    (:func:`hinf_tracking.hinfnorm`, the mode norms, the network norm).
+    Booleans, strings and other non-numbers are refused with
+    :class:`InputTypeError`; NaN, inf and values outside ``[0, 1)`` with
+    :class:`ParameterError`.
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InputTypeError(f"{name} must be a number in [0, 1) (AB13DD's relative "
+                             f"accuracy), got {type(value).__name__} {value!r}")
+    if not 0 <= value < 1:        # NaN fails both comparisons
+        raise ParameterError(f"{name} must be a number in [0, 1) (AB13DD's relative "
+                             f"accuracy), got {value!r}")
+    return float(value)
+
+
+def as_stability_tol(value, name="stability_tol"):
+    """None (the resolved stability rule) or a finite number >= 0 (a fixed band)."""
+    if value is None:
+        return None
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InputTypeError(
+            f"{name} must be None (the resolved rule) or a finite number >= 0, "
+            f"got {type(value).__name__} {value!r}")
+    if not np.isfinite(value) or value < 0:
+        raise ParameterError(
+            f"{name} must be None (the resolved rule) or a finite number >= 0, "
+            f"got {value!r}")
+    return float(value)
+
+
+def as_nonneg_float(value, name):
+    """A finite real number >= 0 (bools refused)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InputTypeError(f"{name} must be a real number >= 0, got "
+                             f"{type(value).__name__} {value!r}")
+    value = float(value)
+    if not np.isfinite(value):
+        raise NonFiniteError(f"{name} must be finite, got {value}")
+    if value < 0:
+        raise ParameterError(f"{name} must be >= 0, got {value}")
+    return value
+
+
+def as_int_in_range(value, name, low, high):
+    """An integer (numpy integers accepted, bools refused) with ``low <= value <= high``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise InputTypeError(f"{name} must be an integer in {low}..{high}, got "
+                             f"{type(value).__name__} {value!r}")
+    if not low <= value <= high:
+        raise ParameterError(f"{name} must be an integer in {low}..{high}, got {value}")
+    return int(value)
+
+
+def as_progress(value, name="progress"):
+    """A progress-bar switch: None (automatic), True (always) or False (never)."""
+    return as_flag(value, name, allow_none=True)
+
+
+# -- vectors -------------------------------------------------------------------
+
+def as_vector(value, name, allow_complex=False, allow_empty=False):
+    """A finite 1-D float (or complex, when allowed) array; a scalar becomes length 1.
+
+    Refuses arrays with two or more dimensions (:class:`DimensionError`,
+    nothing is flattened), non-numeric input and complex entries when not
+    allowed (:class:`InputTypeError`), NaN or inf (:class:`NonFiniteError`).
+    """
+    if allow_complex and not isinstance(value, (str, bytes)) and value is not None \
+            and not sp.issparse(value):
+        try:
+            arr = np.asarray(value)
+        except Exception as exc:
+            raise InputTypeError(
+                f"{name} must be a 1-D numeric array, got {type(value).__name__} "
+                f"that numpy cannot read ({exc})") from None
+        if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number)
+                                       or arr.dtype == bool):
+            raise InputTypeError(
+                f"{name} must be a 1-D numeric array, got dtype {arr.dtype}")
+        if np.iscomplexobj(arr) and np.any(arr.imag != 0):
+            arr = arr.astype(complex)
+        else:
+            arr = np.real(arr).astype(float)
+    else:
+        arr = _real_array(value, name)
+    if arr.ndim > 1:
+        raise DimensionError(f"{name} must be a 1-D array (or a scalar), got an array "
+                             f"of shape {arr.shape}")
+    arr = np.atleast_1d(arr)
+    if arr.size == 0 and not allow_empty:
+        raise DimensionError(f"{name} must not be empty, got shape {arr.shape}")
+    return _finite(arr, name)
+
+
+def as_scalar(value, name, allow_complex=False):
+    """A finite real (or complex, when allowed) number, returned as float or complex."""
+    kind = numbers.Number if allow_complex else numbers.Real
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, kind):
+        what = "a real or complex number" if allow_complex else "a real number"
+        raise InputTypeError(f"{name} must be {what}, got {type(value).__name__} "
+                             f"{value!r}")
+    if not np.isfinite(value):
+        raise NonFiniteError(f"{name} must be finite, got {value}")
+    if isinstance(value, numbers.Real) or np.imag(value) == 0:
+        return float(np.real(value))
+    return complex(value)
+
+
+def as_frequencies(value, dt, name="omega"):
+    """A frequency grid: 1-D, finite, positive, strictly increasing, at most Nyquist.
+
+    Frequencies are in rad per time unit (rad/sample for ``dt=True``); for a
+    discrete-time `dt` the grid must stay at or below π/dt.
+    """
+    arr = as_vector(value, name)
+    if np.any(arr <= 0):
+        raise ParameterError(f"{name} must hold frequencies > 0 (rad per time unit), got "
+                             f"min {float(arr.min()):.6g}")
+    if arr.size > 1 and np.any(np.diff(arr) <= 0):
+        raise ParameterError(f"{name} must be strictly increasing")
+    if is_discrete_dt(dt):
+        nyq = np.pi / as_dt_value(dt)
+        if arr[-1] > nyq * (1 + 1e-12):
+            raise ParameterError(
+                f"{name} must stay at or below the Nyquist frequency π/dt = {nyq:.6g}, "
+                f"got max {float(arr[-1]):.6g}")
+    return arr
+
+
+def as_indices(value, name, count):
+    """A non-empty sequence of distinct integer indices in ``0..count-1``."""
+    if isinstance(value, (str, bytes)) or isinstance(value, numbers.Number) \
+            or not hasattr(value, "__iter__"):
+        raise InputTypeError(f"{name} must be a sequence of integers in 0..{count - 1}, "
+                             f"got {type(value).__name__} {value!r}")
+    out = [as_int_in_range(i, f"{name}[{k}]", 0, count - 1) for k, i in enumerate(value)]
+    if not out:
+        raise DimensionError(f"{name} must name at least one index, got an empty sequence")
+    if len(set(out)) != len(out):
+        raise ParameterError(f"{name} must not repeat an index, got {out}")
+    return out
+
+
+# -- graphs and theorems -------------------------------------------------------
+
+def require_undirected(problem, what, hint=""):
+    """Raise :class:`TheoremNotApplicableError` unless the follower graph is undirected.
+
+    The one message for every entry point that relies on Theorem 1 (an
+    orthogonal diagonalisation of a symmetric D̆); `what` names the caller,
+    e.g. ``"NetworkClosedLoop.hinfnorm(method='modes')"``, and `hint` (optional)
+    says what to do instead.
+    """
+    problem = as_problem(problem)
+    if not problem.is_undirected:
+        raise TheoremNotApplicableError(
+            f"{what} needs an undirected follower graph: Theorem 1 decouples the "
+            "network through an orthogonal diagonalisation of D̆, which exists only "
+            "when D̆ is symmetric; this problem has directed follower links"
+            + (f". {hint}" if hint else ""))
+    return problem
+
+
+# -- matplotlib ----------------------------------------------------------------
+
+def as_axes(value, name="ax"):
+    """None or a single ``matplotlib.axes.Axes``."""
+    if value is None:
+        return None
+    from matplotlib.axes import Axes
+
+    if not isinstance(value, Axes):
+        raise InputTypeError(f"{name} must be a matplotlib.axes.Axes or None, got "
+                             f"{type(value).__name__}")
+    return value
+
+
+def as_axes_array(value, shape, name="ax"):
+    """None or an array of ``matplotlib.axes.Axes`` of exactly `shape`.
+
+    A single Axes is accepted when `shape` is ``(1, 1)``.  Returned as a 2-D
+    object array.
+    """
+    if value is None:
+        return None
+    from matplotlib.axes import Axes
+
+    if isinstance(value, Axes):
+        value = [[value]]
+    arr = np.array(value, dtype=object)
+    if arr.ndim == 1 and len(shape) == 2 and shape[1] == 1:
+        arr = arr.reshape(-1, 1)
+    if not all(isinstance(a, Axes) for a in arr.ravel()) or arr.size == 0:
+        raise InputTypeError(f"{name} must be an array of matplotlib.axes.Axes of shape "
+                             f"{tuple(shape)}, or None; got {type(value).__name__}")
+    if arr.shape != tuple(shape):
+        raise DimensionError(f"{name} must be an array of Axes of shape {tuple(shape)}, "
+                             f"got shape {arr.shape}")
+    return arr
+
+
+def as_path(value, name="path"):
+    """A file-system path: a str or an ``os.PathLike``, returned as str."""
+    import os
+
+    if isinstance(value, bool) or not isinstance(value, (str, os.PathLike)):
+        raise InputTypeError(f"{name} must be a path (str or os.PathLike), got "
+                             f"{type(value).__name__} {value!r}")
+    return os.fspath(value)

@@ -11,7 +11,8 @@ that fails any of these raises :class:`CertificateError`.
 import numpy as np
 
 from . import lmi
-from .exceptions import CertificateError
+from ._validation import as_gain, as_matrix, as_positive_float, as_problem, as_vector
+from .exceptions import CertificateError, DimensionError, InputTypeError
 from .family import ModeFamily
 from .solvers import CHECK_MARGIN
 
@@ -32,7 +33,17 @@ def mode_certificate(problem, F, gamma):
     ...                                          ht.PAPER_PRINTED["F"], 1.0)
     >>> bool(norms.max() < 1.0)
     True
+
+    Raises
+    ------
+    CertificateError
+        A mode is not stable, or a mode norm exceeds γ.
+    InputTypeError, DimensionError, NonFiniteError, ParameterError
+        A bad argument (not a TrackingProblem, F of the wrong shape, γ <= 0).
     """
+    problem = as_problem(problem)
+    F = as_gain(F, problem)
+    gamma = as_positive_float(gamma, "gamma")
     norms, _ = ModeFamily(problem, F).norms()
     if not np.all(np.isfinite(norms)):
         raise CertificateError("a decoupled mode is not Schur stable with this F",
@@ -52,9 +63,17 @@ def certify_theorem2(problem, P, V, eps, gamma):
     CertificateError
         An LMI fails its margin, P is not positive definite, a mode is not
         stable, or a mode norm exceeds γ.
+    InputTypeError, DimensionError, NonFiniteError, ParameterError
+        A bad argument: P not ``(n*m0, n*m0)``, V not ``(n*m0, m_y)``, NaN
+        or inf entries, ε or γ not positive.
     """
-    P = 0.5 * (np.asarray(P, float) + np.asarray(P, float).T)
-    V = np.asarray(V, float)
+    problem = as_problem(problem)
+    n, my = problem.order, problem.m_y
+    P = as_matrix(P, "P", shape=(n, n))
+    P = 0.5 * (P + P.T)
+    V = as_matrix(V, "V", shape=(n, my))
+    eps = as_positive_float(eps, "eps")
+    gamma = as_positive_float(gamma, "gamma")
     scale = max(1.0, float(np.linalg.norm(P, 2)))
     m16, m17 = lmi.theorem2_lmis(lmi.NUMPY, problem, P, V, float(eps), 1.0 / gamma**2,
                                  gamma**2)
@@ -67,15 +86,46 @@ def certify_theorem2(problem, P, V, eps, gamma):
             f"max eig (16) = {top:.3g}, min eig (17) = {low17:.3g}, "
             f"required margin {CHECK_MARGIN * scale:.3g}",
             status="certificate failed", hint=HINT)
-    F = np.linalg.solve(P, V)
+    F = np.linalg.solve(P, V)        # P ≻ 0 was checked above, so P is invertible
     norms = mode_certificate(problem, F, gamma)
     return F, max(top, -low17) / scale, norms
 
 
 def certify_spectrum(problem, G, W, P_list, lams, gamma):
-    """Re-check the spectrum LMIs in numpy; return ``(F, margin, mode_norms)``."""
-    G = np.asarray(G, float)
-    W = np.asarray(W, float)
+    """Re-check the spectrum LMIs in numpy; return ``(F, margin, mode_norms)``.
+
+    Parameters
+    ----------
+    problem : TrackingProblem
+    G : array_like, shape (n*m0, n*m0)
+    W : array_like, shape (n*m0, m_y)
+    P_list : sequence of array_like, each (n*m0, n*m0)
+        One Lyapunov matrix per λ in `lams`.
+    lams : array_like of float, 1-D
+        The λ's the LMIs are imposed at (same length as `P_list`).
+    gamma : float
+
+    Raises
+    ------
+    CertificateError
+        An LMI fails its margin, G is singular, a mode is not stable, or a
+        mode norm exceeds γ.
+    InputTypeError, DimensionError, NonFiniteError, ParameterError
+        A bad argument (wrong shapes, NaN or inf, lengths that differ, γ <= 0).
+    """
+    problem = as_problem(problem)
+    n, my = problem.order, problem.m_y
+    G = as_matrix(G, "G", shape=(n, n))
+    W = as_matrix(W, "W", shape=(n, my))
+    if isinstance(P_list, (str, bytes, np.ndarray)) or not hasattr(P_list, "__iter__"):
+        raise InputTypeError(f"P_list must be a list of (n*m0, n*m0) matrices, got "
+                             f"{type(P_list).__name__}")
+    P_list = [as_matrix(Pi, f"P_list[{k}]", shape=(n, n)) for k, Pi in enumerate(P_list)]
+    lams = as_vector(lams, "lams")
+    if len(P_list) != lams.size:
+        raise DimensionError(f"P_list and lams must have the same length, got "
+                             f"{len(P_list)} matrices and {lams.size} λ's")
+    gamma = as_positive_float(gamma, "gamma")
     scale = max([1.0, float(np.linalg.norm(G, 2))]
                 + [float(np.linalg.norm(Pi, 2)) for Pi in P_list])
     low = min(lmi.min_eig(lmi.spectrum_lmi(lmi.NUMPY, problem, G, W, Pi, lam, gamma))
@@ -85,7 +135,11 @@ def certify_spectrum(problem, G, W, P_list, lams, gamma):
             f"spectrum LMIs fail the numpy re-check at gamma={gamma:.6g}: min eig "
             f"{low:.3g}, required margin {CHECK_MARGIN * scale:.3g}",
             status="certificate failed", hint=HINT)
-    F = np.linalg.solve(G, W)
+    try:
+        F = np.linalg.solve(G, W)
+    except np.linalg.LinAlgError:
+        raise CertificateError("the spectrum solution's G is singular, so F = G⁻¹W does "
+                               "not exist", status="certificate failed", hint=HINT) from None
     norms = mode_certificate(problem, F, gamma)
     return F, -low / scale, norms
 

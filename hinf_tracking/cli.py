@@ -19,7 +19,10 @@ import time
 
 import numpy as np
 
-from .exceptions import HinfTrackingError, InfeasibleError, SpecError
+from ._validation import (as_flag, as_gain, as_path, as_positive_float, as_positive_int,
+                          as_problem, as_shaped_array, as_str_choice)
+from .exceptions import (HinfTrackingError, InfeasibleError, InputTypeError, ParameterError,
+                         SpecError)
 
 __all__ = ["main", "run_pipeline"]
 
@@ -65,22 +68,40 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
     Parameters
     ----------
     problem : TrackingProblem
-    out_dir : str
+    out_dir : str or os.PathLike
         Created if missing; receives the PNG figures, results.json and
         mode_norms.csv.
     gamma, eps : float or None
-        Level and ε of the Theorem 2 feasibility run (gamma None: minimise).
+        Level and ε of the Theorem 2 feasibility run (gamma None: minimise;
+        eps None: optimised); positive when given.
     optimise : bool
         Also run theorem2-optimal, spectrum-optimal and tune.
-    reference_F : array_like, optional
+    steps, disturbance_steps : int
+        Lengths of the undisturbed run and of the run under the disturbance
+        (positive).
+    theta0 : array_like, shape (n*m0,), optional
+        The leader's initial state (default: ones).
+    disturbance : {"paper", "none"}
+        The paper's disturbance, or none.
+    reference_F : array_like, shape (n*m0, m_y), optional
         A gain to evaluate beside ours (the paper's printed F for the example).
     printed : mapping, optional
-        The paper's printed numbers, shown beside the computed ones.
+        The paper's printed numbers, shown beside the computed ones (keys
+        ``eigenvalues``, ``lambda0``, ``V``, ``F``).
+    quiet, figures : bool
+        No progress messages on stderr; write the PNG figures.
 
     Returns
     -------
     dict
         Everything written to results.json.
+
+    Raises
+    ------
+    InputTypeError, DimensionError, NonFiniteError, ParameterError
+        A bad argument (checked before anything is computed or written).
+    InfeasibleError
+        The Theorem 2 run has no certified solution.
     """
     import matplotlib
 
@@ -92,6 +113,32 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
     from .simulate import paper_disturbance, simulate
     from .synthesis import synthesize
     from .tuning import tune
+
+    problem = as_problem(problem)
+    out_dir = as_path(out_dir, "out_dir")
+    gamma = as_positive_float(gamma, "gamma", allow_none=True)
+    eps = as_positive_float(eps, "eps", allow_none=True)
+    optimise = as_flag(optimise, "optimise")
+    steps = as_positive_int(steps, "steps")
+    disturbance_steps = as_positive_int(disturbance_steps, "disturbance_steps")
+    theta0 = (np.ones(problem.order) if theta0 is None
+              else as_shaped_array(theta0, "theta0", [(problem.order,)],
+                                   "(the leader's state, n*m0 entries)"))
+    disturbance = as_str_choice(disturbance, "disturbance", ("paper", "none"))
+    if reference_F is not None:
+        reference_F = as_gain(reference_F, problem, "reference_F")
+    if printed is not None:
+        from collections.abc import Mapping
+
+        if not isinstance(printed, Mapping):
+            raise InputTypeError(f"printed must be a mapping or None, got "
+                                 f"{type(printed).__name__}")
+        missing = [k for k in ("eigenvalues", "lambda0", "V", "F") if k not in printed]
+        if missing:
+            raise ParameterError(f"printed must have the keys 'eigenvalues', 'lambda0', "
+                                 f"'V' and 'F'; missing {missing}")
+    quiet = as_flag(quiet, "quiet")
+    figures = as_flag(figures, "figures")
 
     os.makedirs(out_dir, exist_ok=True)      # fail early if DIR cannot be created
     progress = _Progress(quiet, 6 if optimise else 4)
@@ -126,7 +173,7 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
 
     gains = [("our F (Theorem 2)", design.F)]
     if reference_F is not None:
-        gains.insert(0, ("paper's printed F", np.asarray(reference_F, float)))
+        gains.insert(0, ("paper's printed F", reference_F))
     designs = [design]
     if optimise:
         progress("optimal designs: theorem2 (bisection), spectrum, tune")
@@ -168,7 +215,6 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
     results["norms"] = {label: norms.tolist() for label, norms in norm_rows}
 
     progress("agent-level simulations")
-    theta0 = np.ones(problem.order) if theta0 is None else np.asarray(theta0, float)
     F = design.F
     sim0 = simulate(problem, F, steps, theta0)
     w = paper_disturbance(problem, disturbance_steps) if disturbance == "paper" else None
@@ -195,16 +241,16 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
     written = []
     if figures:
         progress("figures")
-        figs = {f"fig{1 + s}_theta{s}.png": plots.plot_states(sim0, s)
-                for s in range(1, problem.n + 1)}
-        figs[f"fig{problem.n + 2}_tracking_error.png"] = plots.plot_tracking_error(sim0)
-        figs[f"fig{problem.n + 3}_energy.png"] = plots.plot_energy(simw, achieved)
-        figs["mode_sigmas.png"] = plots.plot_mode_sigmas(problem, F, gamma=design.gamma)
-        figs["norm_vs_lambda.png"] = plots.plot_norm_vs_lambda(problem, F)
-        for name, fig in figs.items():
+        cplts = {f"fig{1 + s}_theta{s}.png": plots.plot_states(sim0, s)
+                 for s in range(1, problem.n + 1)}
+        cplts[f"fig{problem.n + 2}_tracking_error.png"] = plots.plot_tracking_error(sim0)
+        cplts[f"fig{problem.n + 3}_energy.png"] = plots.plot_energy(simw, achieved)
+        cplts["mode_sigmas.png"] = plots.plot_mode_sigmas(problem, F, gamma=design.gamma)
+        cplts["norm_vs_lambda.png"] = plots.plot_norm_vs_lambda(problem, F)
+        for name, cplt in cplts.items():      # control.ControlPlot: save its .figure
             path = os.path.join(out_dir, name)
-            fig.savefig(path, dpi=110, bbox_inches="tight")
-            plt.close(fig)
+            cplt.figure.savefig(path, dpi=110, bbox_inches="tight")
+            plt.close(cplt.figure)
             written.append(path)
     with open(os.path.join(out_dir, "results.json"), "w") as fh:
         json.dump(results, fh, indent=2, default=float)
@@ -247,7 +293,26 @@ def _parser():
 
 
 def main(argv=None):
-    """Entry point of the ``hinf-tracking`` console script."""
+    """Entry point of the ``hinf-tracking`` console script.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status (see the module docstring).
+
+    Raises
+    ------
+    InputTypeError
+        `argv` is not None or a list (or tuple) of strings.
+    """
+    if argv is not None and (not isinstance(argv, (list, tuple))
+                             or not all(isinstance(a, str) for a in argv)):
+        raise InputTypeError(f"argv must be None or a list of strings, got {argv!r}")
     args = _parser().parse_args(argv)
     try:
         if args.command == "example":

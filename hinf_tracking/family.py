@@ -23,11 +23,14 @@ the complex mode.  On such graphs Theorem 1 does not hold (the largest mode
 norm is not the network norm).
 """
 
+import numbers
+
 import numpy as np
 
-from ._validation import as_dt_value, as_gain
-from .norms import (STABLE, _check_stability_tol, check_tol, hinfnorm_abcd, pole_classes,
-                    unstable_fpeak)
+from ._validation import (as_dt_value, as_gain, as_nonneg_float, as_problem, as_progress,
+                          as_scalar, as_stability_tol, as_tol, as_vector)
+from .exceptions import InputTypeError
+from .norms import STABLE, hinfnorm_abcd, pole_classes, unstable_fpeak
 
 __all__ = ["ModeFamily", "unique_eigenvalues", "PROGRESS_MIN_MODES"]
 
@@ -52,8 +55,16 @@ def unique_eigenvalues(eigenvalues, rtol=1e-12):
     >>> u, inv = unique_eigenvalues([0.5, 0.2, 0.5 + 1e-15])
     >>> u.tolist(), inv.tolist()
     ([0.2, 0.5], [1, 0, 1])
+
+    Parameters
+    ----------
+    eigenvalues : array_like, 1-D
+        Finite, real or complex.
+    rtol : float, optional
+        Relative grouping tolerance, ``>= 0``.
     """
-    ev = np.asarray(eigenvalues)
+    ev = as_vector(eigenvalues, "eigenvalues", allow_complex=True, allow_empty=True)
+    rtol = as_nonneg_float(rtol, "rtol")
     if ev.size == 0:
         return ev, np.zeros(0, dtype=int)
     order = np.lexsort((np.imag(ev), np.real(ev)))
@@ -83,6 +94,11 @@ def _realify(A, B, C):
     Bb = np.block([[B, np.zeros_like(B)], [np.zeros_like(B), B]])
     Cb = np.block([[C, np.zeros_like(C)], [np.zeros_like(C), C]])
     return Ab, Bb, Cb
+
+
+def _lams(lams, allow_empty=True):
+    """λ's as a finite 1-D (real or complex) array: the one check of every method."""
+    return as_vector(lams, "lams", allow_complex=True, allow_empty=allow_empty)
 
 
 def _readonly(arr):
@@ -126,13 +142,14 @@ class ModeFamily:
     """
 
     def __init__(self, problem, F, *, tol=1e-10, stability_tol=None):
-        self._problem = problem
+        self._problem = as_problem(problem)
         self._F = _readonly(as_gain(F, problem))
         self._FC = _readonly(self._F @ problem.C_tilde)
-        self._tol = check_tol(tol)
-        self._stability_tol = _check_stability_tol(stability_tol)
+        self._tol = as_tol(tol)
+        self._stability_tol = as_stability_tol(stability_tol)
         self._cache = {}
         self._distinct = None
+        self._evaluations = 0
 
     # -- read-only state --------------------------------------------------
     problem = property(lambda self: self._problem, doc="The TrackingProblem.")
@@ -141,6 +158,8 @@ class ModeFamily:
     tol = property(lambda self: self._tol, doc="AB13DD's relative accuracy.")
     stability_tol = property(lambda self: self._stability_tol,
                              doc="None (resolved rule) or the fixed band.")
+    evaluations = property(lambda self: self._evaluations,
+                           doc="Number of AB13DD norm computations made so far.")
 
     def with_gain(self, F):
         """The same family for another gain (shares the distinct-λ bookkeeping)."""
@@ -170,11 +189,12 @@ class ModeFamily:
     # -- matrices and systems ------------------------------------------------
     def matrix(self, lam):
         """``Â - (1 - λ) F C̃`` for one (real or complex) λ."""
+        lam = as_scalar(lam, "lam", allow_complex=True)
         return self._problem.leader_A - (1.0 - lam) * self._FC
 
     def matrices(self, lams):
         """The stack of mode matrices, shape ``(len(lams), order, order)``."""
-        lams = np.atleast_1d(np.asarray(lams))
+        lams = _lams(lams)
         base = self._problem.leader_A - self._FC
         return base[None, :, :] + lams[:, None, None] * self._FC[None, :, :]
 
@@ -194,6 +214,9 @@ class ModeFamily:
         complex λ, ``w_re[j]``/``w_im[j]`` and so on, in the realified order)."""
         import control as ct
 
+        if name is not None and not isinstance(name, str):
+            raise InputTypeError(f"name must be a string or None, got "
+                                 f"{type(name).__name__} {name!r}")
         A, B, C, D = self.realisation(lam)
         prob = self._problem
         if A.shape[0] == prob.order:
@@ -213,14 +236,14 @@ class ModeFamily:
     def spectral_radii(self, lams=None):
         """Spectral radius of every mode at `lams` (default: every λ_i), batched."""
         lams = self.eigenvalues if lams is None else lams
-        lams = np.atleast_1d(np.asarray(lams))
+        lams = _lams(lams)
         if lams.size == 0:
             return np.zeros(0)
         return np.max(np.abs(np.linalg.eigvals(self.matrices(lams))), axis=1)
 
     def classify(self, lams):
         """Per-λ stability class (the worst pole's) and the eigenvalues, batched."""
-        lams = np.atleast_1d(np.asarray(lams))
+        lams = _lams(lams)
         ev, classes = pole_classes(self.matrices(lams), True, self._stability_tol)
         return np.max(classes, axis=-1), ev, classes
 
@@ -234,6 +257,7 @@ class ModeFamily:
                 out.append((float("inf"), unstable_fpeak(ev[k], classes[k], True, dt)))
                 continue
             A, B, C, D = self.realisation(lams[k])
+            self._evaluations += 1
             out.append(hinfnorm_abcd(A, B, C, D, dt, self._tol, check_stability=False))
         return out
 
@@ -242,7 +266,8 @@ class ModeFamily:
 
     def curve(self, lams, progress=False):
         """Exact ``(norms, fpeaks)`` of the modes at arbitrary λ's (cached per λ)."""
-        lams = np.atleast_1d(np.asarray(lams))
+        lams = _lams(lams)
+        progress = as_progress(progress)
         keys = [self._key(lam) for lam in lams]
         missing = sorted({k for k in keys if k not in self._cache},
                          key=lambda k: (np.real(k), np.imag(k)))
@@ -255,6 +280,7 @@ class ModeFamily:
 
     def g(self, lam):
         """``g(λ) = ‖Â - (1-λ)FC̃‖∞`` at one λ (inf when the mode is not stable)."""
+        lam = as_scalar(lam, "lam", allow_complex=True)
         return float(self.curve([lam])[0][0])
 
     def norms(self, lams=None, progress=None, dedupe_rtol=1e-12):
@@ -263,22 +289,87 @@ class ModeFamily:
         λ's equal within `dedupe_rtol` are computed once; the stability of all
         of them is decided in one batched call.
         """
+        progress = as_progress(progress)
+        dedupe_rtol = as_nonneg_float(dedupe_rtol, "dedupe_rtol")
         if lams is None and dedupe_rtol == 1e-12:
             unique, inverse = self.distinct
         else:
-            lams = self.eigenvalues if lams is None else np.asarray(lams)
+            lams = self.eigenvalues if lams is None else _lams(lams)
             unique, inverse = unique_eigenvalues(lams, dedupe_rtol)
         norms, fpeaks = self.curve(unique, progress)
         return norms[inverse], fpeaks[inverse]
 
     def network_norm(self, progress=None):
         """``(norm, fpeak, λ)`` of the worst mode: the network norm (Theorem 1)."""
+        progress = as_progress(progress)
         unique, _ = self.distinct
         norms, fpeaks = self.curve(unique, progress)
         if norms.size == 0:
             return 0.0, 0.0, float("nan")
         k = int(np.argmax(norms))
         return float(norms[k]), float(fpeaks[k]), unique[k]
+
+    # -- a validated bound on the variation of g ----------------------------------------
+    def variation_gains(self, c):
+        """``(g(c), a, b, d)``: the gains that bound g on an interval around c.
+
+        With ``A0 = Â - (1-c)FC̃`` and ``δ = λ - c``, the mode at λ is the
+        feedback ``A0 + δ F C̃``, and (Woodbury)
+
+            G_λ = C H B̂ω + δ (C H F) (I - δ C̃ H F)⁻¹ (C̃ H B̂ω),   H = (zI - A0)⁻¹.
+
+        With ``a = ‖(A0, F, C)‖∞``, ``b = ‖(A0, B̂ω, C̃)‖∞`` and
+        ``d = ‖(A0, F, C̃)‖∞`` (exact norms, AB13DD), for every ``|λ - c| <= r``
+        with ``r d < 1``:
+
+        * the mode at λ is stable (small gain: ``det(I - δ C̃ H F) ≠ 0`` on and
+          outside the unit circle, so no eigenvalue crosses it as δ grows
+          from 0), and
+        * ``|g(λ) - g(c)| <= r a b / (1 - r d)``.
+
+        All four are inf when the mode at c is not stable.  The three extra
+        norms are each accurate to AB13DD's relative `tol`.
+
+        Examples
+        --------
+        >>> import hinf_tracking as ht
+        >>> fam = ht.ModeFamily(ht.paper_example(), ht.PAPER_PRINTED["F"])
+        >>> g, a, b, d = fam.variation_gains(0.5)
+        >>> bool(g == fam.g(0.5) and min(a, b, d) > 0)
+        True
+        """
+        key = ("variation", float(c))
+        if key in self._cache:
+            return self._cache[key]
+        g = self.g(c)
+        if not np.isfinite(g):
+            out = (float("inf"),) * 4
+        else:
+            prob = self._problem
+            A0 = np.real(self.matrix(c))
+            dt = prob.dt
+            zero = np.zeros
+            a = hinfnorm_abcd(A0, self._F, prob.C, zero((prob.p, prob.m_y)), dt, self._tol,
+                              check_stability=False)[0]
+            b = hinfnorm_abcd(A0, prob.B_hat_w, prob.C_tilde, zero((prob.m_y, prob.m_w)), dt,
+                              self._tol, check_stability=False)[0]
+            d = hinfnorm_abcd(A0, self._F, prob.C_tilde, zero((prob.m_y, prob.m_y)), dt,
+                              self._tol, check_stability=False)[0]
+            out = (g, a, b, d)
+            self._evaluations += 3
+        self._cache[key] = out
+        return out
+
+    def variation_bound(self, c, r):
+        """Bound on ``|g(λ) - g(c)|`` over ``|λ - c| <= r`` (inf when not proven).
+
+        See :meth:`variation_gains`; a relative allowance ``1e-8`` covers the
+        AB13DD accuracy of the three gains.
+        """
+        g, a, b, d = self.variation_gains(c)
+        if not np.isfinite(g) or r * d * (1 + 1e-8) >= 1.0:
+            return float("inf")
+        return float(r * a * b * (1 + 1e-8) / (1.0 - r * d * (1 + 1e-8)))
 
     # -- gradients with respect to F ---------------------------------------------------
     def norm_gradient(self, lam, fpeak=None):
@@ -289,8 +380,12 @@ class ModeFamily:
         ``∂σ/∂F = -(1-λ) Re(C̃ R B̂ω v uᴴ C R)ᵀ``.
         """
         prob = self._problem
+        lam = as_scalar(lam, "lam", allow_complex=True)
         if fpeak is None:
             fpeak = self.curve([lam])[1][0]
+        elif isinstance(fpeak, (bool, np.bool_)) or not isinstance(fpeak, numbers.Real):
+            raise InputTypeError(f"fpeak must be a real number (rad per time unit) or "
+                                 f"None, got {type(fpeak).__name__} {fpeak!r}")
         A = self.matrix(lam)
         theta = fpeak * self.sampling_period if np.isfinite(fpeak) else np.pi
         z = np.exp(1j * theta)
@@ -309,7 +404,7 @@ class ModeFamily:
         """
         import scipy.linalg as sla
 
-        lams = self.distinct[0] if lams is None else np.atleast_1d(np.asarray(lams))
+        lams = self.distinct[0] if lams is None else _lams(lams, allow_empty=False)
         radii = self.spectral_radii(lams)
         k = int(np.argmax(radii))
         lam = lams[k]

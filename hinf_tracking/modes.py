@@ -7,9 +7,9 @@ synthesis involved.  See :mod:`hinf_tracking.family` for the change of
 variables and for how complex λ (directed graphs) are realised.
 """
 
-import numpy as np
 
-from ._validation import as_gain
+from ._validation import (as_gain, as_nonneg_float, as_problem, as_progress, as_scalar,
+                          as_stability_tol, as_tol, as_vector)
 from .family import PROGRESS_MIN_MODES, ModeFamily, unique_eigenvalues
 
 __all__ = ["mode_matrix", "decoupled_modes", "mode_norms", "norm_vs_lambda",
@@ -24,8 +24,31 @@ def mode_matrix(problem, F, lam):
     >>> import hinf_tracking as ht
     >>> ht.mode_matrix(ht.paper_example(), [[0.0], [0.0], [1.0]], 0.5)[2].tolist()
     [1.0, 1.0, 0.0]
+
+    Parameters
+    ----------
+    problem : TrackingProblem
+    F : array_like, shape (n*m0, m_y)
+    lam : float or complex
+        Any finite λ (complex for a directed follower graph).
+
+    Returns
+    -------
+    ndarray, shape (n*m0, n*m0)
+        Complex only when `lam` has a non-zero imaginary part.
+
+    Raises
+    ------
+    InputTypeError
+        `problem` is not a TrackingProblem, or `lam` is not a number.
+    DimensionError
+        F has the wrong shape.
+    NonFiniteError
+        F or `lam` holds NaN or inf.
     """
-    return ModeFamily(problem, F).matrix(lam)
+    problem = as_problem(problem)
+    lam = as_scalar(lam, "lam", allow_complex=True)
+    return ModeFamily(problem, as_gain(F, problem)).matrix(lam)
 
 
 def decoupled_modes(problem, F):
@@ -47,6 +70,8 @@ def decoupled_modes(problem, F):
 
     Raises
     ------
+    InputTypeError
+        `problem` is not a TrackingProblem.
     DimensionError
         F has the wrong shape.
 
@@ -58,7 +83,8 @@ def decoupled_modes(problem, F):
     >>> len(modes), modes[0].nstates, modes[0].isdtime(), modes[0].input_labels
     (4, 3, True, ['w[0]'])
     """
-    return ModeFamily(problem, F).systems()
+    problem = as_problem(problem)
+    return ModeFamily(problem, as_gain(F, problem)).systems()
 
 
 def mode_norms(problem, F, tol=1e-10, eigenvalues=None, dedupe_rtol=1e-12,
@@ -77,8 +103,10 @@ def mode_norms(problem, F, tol=1e-10, eigenvalues=None, dedupe_rtol=1e-12,
     tol : float, optional
         AB13DD's relative accuracy, in ``[0, 1)``.
     eigenvalues : array_like, optional
-        Defaults to ``problem.eigenvalues``.
+        1-D, finite, real or complex; defaults to ``problem.eigenvalues``.
     dedupe_rtol : float, optional
+        Eigenvalues closer than ``dedupe_rtol * max(1, |λ|)`` share one
+        computation; ``>= 0``.
     progress : bool or None, optional
         tqdm progress bar: None shows it for more than
         :data:`PROGRESS_MIN_MODES` distinct modes on a terminal, True always,
@@ -93,10 +121,15 @@ def mode_norms(problem, F, tol=1e-10, eigenvalues=None, dedupe_rtol=1e-12,
 
     Raises
     ------
+    InputTypeError
+        `problem` is not a TrackingProblem, `progress` is not None/True/False,
+        or a tolerance is not a number.
     DimensionError
-        F has the wrong shape.
+        F has the wrong shape, or `eigenvalues` is not 1-D.
+    NonFiniteError
+        NaN or inf in F or `eigenvalues`.
     ParameterError
-        `tol` or `stability_tol` out of range.
+        `tol` outside ``[0, 1)``, a negative `dedupe_rtol` or `stability_tol`.
 
     Examples
     --------
@@ -106,8 +139,15 @@ def mode_norms(problem, F, tol=1e-10, eigenvalues=None, dedupe_rtol=1e-12,
     >>> bool(norms.max() < 1)
     True
     """
+    problem = as_problem(problem)
+    F = as_gain(F, problem)
+    tol = as_tol(tol)
+    stability_tol = as_stability_tol(stability_tol)
+    lams = (None if eigenvalues is None
+            else as_vector(eigenvalues, "eigenvalues", allow_complex=True, allow_empty=True))
+    dedupe_rtol = as_nonneg_float(dedupe_rtol, "dedupe_rtol")
+    progress = as_progress(progress)
     fam = ModeFamily(problem, F, tol=tol, stability_tol=stability_tol)
-    lams = None if eigenvalues is None else np.asarray(eigenvalues)
     return fam.norms(lams, progress=progress, dedupe_rtol=dedupe_rtol)
 
 
@@ -117,18 +157,34 @@ def norm_vs_lambda(problem, F, lambdas, tol=1e-8, stability_tol=None):
     Parameters
     ----------
     problem : TrackingProblem
+        The tracking problem (leader, followers, graph).
     F : array_like, shape (n*m0, m_y)
-    lambdas : array_like of float
-        Where to evaluate g; any real values, not only eigenvalues of D̆.
+        Any estimator gain; no synthesis is needed.
+    lambdas : float or array_like of float, 1-D
+        Where to evaluate g: finite real values, not only eigenvalues of D̆
+        (a scalar is one point; a 2-D array is refused, not flattened).
     tol : float, optional
-        AB13DD's relative accuracy.
+        AB13DD's relative accuracy, in ``[0, 1)``.
     stability_tol : float or None, optional
-        Override of the stability rule.
+        Override of the stability rule of :mod:`hinf_tracking.norms` (None:
+        the resolved rule; a number >= 0: a fixed band).
 
     Returns
     -------
-    ndarray
-        g at each λ, ``inf`` where the mode is not stable.
+    ndarray, shape (len(lambdas),)
+        g at each λ, in the order of `lambdas`; ``inf`` where the mode is
+        not stable.
+
+    Raises
+    ------
+    InputTypeError
+        `problem` is not a TrackingProblem, or `lambdas` is not real numeric.
+    DimensionError
+        F has the wrong shape, or `lambdas` is empty or not 1-D.
+    NonFiniteError
+        NaN or inf in F or `lambdas`.
+    ParameterError
+        `tol` outside ``[0, 1)`` or a negative `stability_tol`.
 
     Examples
     --------
@@ -138,5 +194,8 @@ def norm_vs_lambda(problem, F, lambdas, tol=1e-8, stability_tol=None):
     >>> bool(np.isinf(curve[-1]))      # λ = 1: no correction, the leader's own dynamics
     True
     """
-    fam = ModeFamily(problem, as_gain(F, problem), tol=tol, stability_tol=stability_tol)
-    return fam.curve(np.asarray(lambdas, dtype=float).ravel())[0]
+    problem = as_problem(problem)
+    F = as_gain(F, problem)
+    lambdas = as_vector(lambdas, "lambdas")
+    fam = ModeFamily(problem, F, tol=as_tol(tol), stability_tol=as_stability_tol(stability_tol))
+    return fam.curve(lambdas)[0]

@@ -18,10 +18,10 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
-from ._validation import as_choice, as_gain
-from .exceptions import TheoremNotApplicableError
+from ._validation import (as_gain, as_nonneg_float, as_problem, as_progress,
+                          as_stability_tol, as_str_choice, as_tol, require_undirected)
 from .family import ModeFamily
-from .norms import _check_stability_tol, check_tol, hinfnorm_abcd
+from .norms import hinfnorm_abcd
 
 __all__ = ["NetworkClosedLoop", "Agreement"]
 
@@ -56,8 +56,8 @@ class Agreement:
     theorem1_applies: bool
 
     def agree(self, rtol=1e-6):
-        """Whether the two views agree to `rtol`."""
-        return self.relative_gap <= rtol
+        """Whether the two views agree to `rtol` (a number >= 0)."""
+        return self.relative_gap <= as_nonneg_float(rtol, "rtol")
 
 
 def relative_gap(a, b):
@@ -107,15 +107,16 @@ class NetworkClosedLoop:
     """
 
     def __init__(self, problem, F, stability_tol=None):
-        self.problem = problem
+        self.problem = as_problem(problem)
         self.F = as_gain(F, problem)
-        self.stability_tol = _check_stability_tol(stability_tol)
+        self.stability_tol = as_stability_tol(stability_tol)
         self.theorem1_applies = bool(problem.is_undirected)
         self._families = {}
+        self._reports = {}
 
     def family_at(self, tol=1e-10):
         """The :class:`ModeFamily` of this gain with AB13DD tolerance `tol` (cached)."""
-        tol = check_tol(tol)
+        tol = as_tol(tol)
         if tol not in self._families:
             self._families[tol] = ModeFamily(self.problem, self.F, tol=tol,
                                              stability_tol=self.stability_tol)
@@ -170,11 +171,21 @@ class NetworkClosedLoop:
         return self.family.systems()
 
     def mode_norms(self, tol=1e-10, progress=None):
-        """Exact norm and peak frequency of every mode (cached per `tol`)."""
+        """Exact norm and peak frequency of every mode (cached per `tol`).
+
+        Parameters
+        ----------
+        tol : float, optional
+            AB13DD's relative accuracy, in ``[0, 1)``.
+        progress : bool or None, optional
+            Progress bar for the per-mode loop (see
+            :func:`hinf_tracking.mode_norms`).
+        """
+        progress = as_progress(progress)
         return self.family_at(tol).norms(progress=progress)
 
     def _direct(self, tol):
-        tol = check_tol(tol)
+        tol = as_tol(tol)
         return hinfnorm_abcd(*self._dense_matrices(), self.problem.dt, tol,
                              self.stability_tol)
 
@@ -183,10 +194,13 @@ class NetworkClosedLoop:
 
         Parameters
         ----------
-        method : {"auto", "modes", "direct"}
-            "modes" uses Theorem 1 (largest mode norm); "direct" runs AB13DD on
-            the stacked system; "auto" is "modes" on an undirected follower
-            graph and "direct" otherwise.
+        method : {"auto", "spectral", "modes", "direct"}
+            "spectral" uses Theorem 1 with interval exclusion over the spectrum
+            of D̆ (:mod:`hinf_tracking.spectral_norm`: only the eigenvalues
+            where g can be largest are computed, which makes graphs of 10⁶
+            followers affordable); "modes" evaluates every distinct mode;
+            "direct" runs AB13DD on the stacked system; "auto" is "spectral" on
+            an undirected follower graph and "direct" otherwise.
         tol : float
             AB13DD's relative accuracy.
         progress : bool or None
@@ -199,25 +213,81 @@ class NetworkClosedLoop:
         Raises
         ------
         TheoremNotApplicableError
-            ``method="modes"`` on a directed follower graph.
+            ``method="modes"`` or ``"spectral"`` on a directed follower graph.
+        InexactNormError
+            ``"spectral"`` could only certify a bracket (its ``.result`` is the
+            :class:`~hinf_tracking.spectral_norm.NetworkNorm`); a bracket is
+            never returned as a single number.
+        ParameterError
+            An unknown `method`, or `tol` outside ``[0, 1)``.
+        InputTypeError
+            `method` is not a string, `progress` not None/True/False.
         """
-        as_choice(method, "method", ("auto", "modes", "direct"))
+        as_str_choice(method, "method", ("auto", "spectral", "modes", "direct"))
+        tol = as_tol(tol)
+        progress = as_progress(progress)
         if method == "auto":
-            method = "modes" if self.theorem1_applies else "direct"
+            method = "spectral" if self.theorem1_applies else "direct"
         if method == "direct":
             return self._direct(tol)
-        if not self.theorem1_applies:
-            raise TheoremNotApplicableError(
-                "method='modes' needs an undirected follower graph: Theorem 1 "
-                "decouples the network through an orthogonal diagonalisation of "
-                "D̆, which exists only when D̆ is symmetric. This graph has "
-                "directed follower links, so the largest mode norm is not the "
-                "network norm; use method='direct' (or 'auto')")
+        if method == "spectral":
+            report = self.norm_report(tol, progress=progress)
+            return report.value, report.fpeak
+        require_undirected(self.problem, "NetworkClosedLoop.hinfnorm(method='modes')",
+                           hint="the largest mode norm is not the network norm; use "
+                                "method='direct' (or 'auto')")
         norm, fpeak, _ = self.family_at(tol).network_norm(progress)
         return norm, fpeak
 
+    def norm_report(self, tol=1e-10, rtol=1e-6, progress=None):
+        """How the network norm is obtained from part of the spectrum (cached).
+
+        Parameters
+        ----------
+        tol : float, optional
+            AB13DD's relative accuracy.
+        rtol : float, optional
+            Largest relative width of a bracket, where only a bracket can be
+            had (matrix-vector-only graphs with an interior maximum).
+        progress : bool or None, optional
+            Progress bar over the intervals.
+
+        Returns
+        -------
+        hinf_tracking.spectral_norm.NetworkNorm
+            ``kind`` "exact" or "bracket", the bounds, the intervals excluded,
+            the windows and the eigenvalues used.
+
+        Raises
+        ------
+        TheoremNotApplicableError
+            A directed follower graph.
+
+        Examples
+        --------
+        >>> import hinf_tracking as ht
+        >>> rep = ht.NetworkClosedLoop(ht.paper_example(), ht.PAPER_PRINTED["F"]).norm_report()
+        >>> rep.kind, round(rep.value, 4)
+        ('exact', 0.4132)
+        """
+        from .spectral_norm import network_norm
+
+        tol = as_tol(tol)
+        require_undirected(self.problem, "NetworkClosedLoop.norm_report",
+                           hint="use hinfnorm(method='direct')")
+        key = (tol, float(rtol))
+        if key not in self._reports:
+            self._reports[key] = network_norm(self.family_at(tol), rtol=rtol,
+                                              progress=progress)
+        return self._reports[key]
+
     def agreement(self, tol=1e-10):
         """Compare the per-mode norms with the direct network norm.
+
+        Parameters
+        ----------
+        tol : float, optional
+            AB13DD's relative accuracy for both views, in ``[0, 1)``.
 
         Returns
         -------

@@ -1,8 +1,25 @@
 """Figures: the paper's Figs. 2-6, and frequency-domain views of the modes.
 
-Every function returns the matplotlib ``Figure`` it drew (``plot_mode_bode``
-returns python-control's ``ControlPlot``, whose ``.figure`` is the Figure),
-and never calls ``plt.show()``.  matplotlib is imported at call time.
+Conventions (python-control 0.10)
+---------------------------------
+Every plot function
+
+* takes ``ax=``: None (a new figure) or the axes to draw into.  For the
+  single-axes plots that is one ``matplotlib.axes.Axes``; for
+  :func:`plot_mode_bode` it is an array of Axes of the shape of python-control's
+  Bode plot, ``(2 p, m_w)`` (magnitude and phase rows for each of the p
+  outputs, one column per disturbance input), as documented there;
+* returns a :class:`control.ControlPlot`, as python-control's own plot
+  functions do: ``.figure`` is the matplotlib Figure (save it with
+  ``cplt.figure.savefig(...)``), ``.axes`` a 2-D array of Axes (``.axes[0, 0]``
+  for the single-axes plots) and ``.lines`` an array of the same shape whose
+  entries are the lists of ``Line2D`` this call drew in each axes (lines
+  already in a user's axes are not included); ``.legend`` is the legend;
+* never calls ``plt.show()``; matplotlib is imported at call time.
+
+Every argument is checked first (:mod:`hinf_tracking._validation`): a bad
+argument raises one of :mod:`hinf_tracking.exceptions` before anything is
+drawn.
 
 Discrete-time frequency axes run in rad per time unit (rad/sample for
 ``dt=True``) and stop at the Nyquist frequency π/dt.
@@ -12,14 +29,21 @@ Energy plot (the paper's Fig. 6): the paper's caption plots ``Σ eᵀe`` against
 ``Σ‖e‖² <= γ² Σ‖ω‖²``, so the curve drawn here is ``γ² Σ‖ω‖²``.
 """
 
+import weakref
+
 import numpy as np
 
-from ._validation import as_dt_value, as_gain, as_positive_float
-from .exceptions import DimensionError
+from ._validation import (as_axes, as_axes_array, as_dt, as_dt_value, as_flag,
+                          as_frequencies, as_gain, as_indices, as_int_in_range,
+                          as_positive_float, as_positive_int, as_problem, as_str_choice)
+from .exceptions import DimensionError, InputTypeError
 from .modes import decoupled_modes, mode_norms, norm_vs_lambda
 
 __all__ = ["plot_states", "plot_tracking_error", "plot_energy", "plot_mode_sigmas",
            "plot_mode_bode", "plot_norm_vs_lambda", "nyquist_frequency"]
+
+#: for each axes being drawn by a call here, how many lines it held before
+_FIRST_LINE = weakref.WeakKeyDictionary()
 
 
 def _plt():
@@ -28,14 +52,37 @@ def _plt():
     return plt
 
 
-def _finish(ax, xlabel, ylabel, title, legend_size=None):
-    """Labels, title, legend and grid: the same finish on every figure."""
+def _axes(ax, figsize):
+    """``(figure, axes)`` to draw on: the checked `ax`, or a new figure."""
+    ax = as_axes(ax)
+    if ax is None:
+        fig, ax = _plt().subplots(figsize=figsize)
+    _FIRST_LINE[ax] = len(ax.lines)
+    return ax.figure, ax
+
+
+def _control_plot(axes, legend=None):
+    """A ``control.ControlPlot`` of a 2-D array of axes and the lines drawn in them."""
+    import control as ct
+
+    axes = np.atleast_2d(np.asarray(axes, dtype=object))
+    lines = np.empty(axes.shape, dtype=object)
+    for idx, a in np.ndenumerate(axes):
+        lines[idx] = list(a.lines[_FIRST_LINE.pop(a, 0):])
+    return ct.ControlPlot(lines, axes, axes.flat[0].figure, legend=legend)
+
+
+def _finish(ax, xlabel, ylabel, title, legend_size=None, ncol=1):
+    """Labels, title, legend and grid: the same finish on every figure.
+
+    Returns the :class:`control.ControlPlot` of `ax` (see the module docstring).
+    """
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title)
-    ax.legend(fontsize=legend_size)
+    legend = ax.legend(fontsize=legend_size, ncol=ncol)
     ax.grid(True, which="both", alpha=0.3)
-    return ax.figure
+    return _control_plot([[ax]], legend)
 
 
 def _time_label(dt):
@@ -43,12 +90,36 @@ def _time_label(dt):
 
 
 def nyquist_frequency(dt):
-    """π/dt (π rad/sample for ``dt=True``)."""
-    return np.pi / as_dt_value(dt)
+    """π/dt (π rad/sample for ``dt=True``).
+
+    Parameters
+    ----------
+    dt : True or float
+        A discrete-time sampling period (``True``: unspecified, 1 sample).
+
+    Raises
+    ------
+    ParameterError
+        `dt` is not True or a positive number.
+    """
+    return np.pi / as_dt_value(as_dt(dt))
 
 
 def _freq_unit(dt):
     return "rad/sample" if dt is True else "rad/s"
+
+
+def _simulation(sim, name="sim", full=False):
+    """A :class:`hinf_tracking.Simulation` (a full one when `full`)."""
+    from .simulate import Simulation
+
+    if not isinstance(sim, Simulation):
+        raise InputTypeError(f"{name} must be a hinf_tracking.Simulation (from "
+                             f"hinf_tracking.simulate), got {type(sim).__name__}")
+    if full and not sim.is_full:
+        raise DimensionError("plot_states needs a full simulation (store='full'), got "
+                             "a summary-only one")
+    return sim
 
 
 def plot_states(sim, block, component=0, ax=None):
@@ -63,17 +134,30 @@ def plot_states(sim, block, component=0, ax=None):
         estimates z_i^s are drawn (Figs. 2-3); for s = n their states x_i
         (Fig. 4).
     component : int, optional
-        Which entry of the m0-vector block.
+        Which entry of the m0-vector block, ``0..m0-1``.
+    ax : matplotlib.axes.Axes, optional
+        Draw here (default: a new figure).
+
+    Returns
+    -------
+    control.ControlPlot
+        Lines: the leader's state, then one per follower.
+
+    Raises
+    ------
+    InputTypeError
+        `sim` is not a Simulation, `ax` not an Axes, an index not an integer.
+    DimensionError
+        A summary-only simulation.
+    ParameterError
+        `block` outside ``1..n`` or `component` outside ``0..m0-1``.
     """
-    if sim.theta is None:
-        raise DimensionError("plot_states needs a full simulation (store='full')")
+    sim = _simulation(sim, full=True)
     nf, m0 = sim.x.shape[1], sim.x.shape[2]
     n = sim.theta.shape[1] // m0
-    if not 1 <= block <= n or not 0 <= component < m0:
-        raise DimensionError(f"block must be in 1..{n} and component in 0..{m0 - 1}; "
-                             f"got block={block}, component={component}")
-    plt = _plt()
-    fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(7, 4))
+    block = as_int_in_range(block, "block", 1, n)
+    component = as_int_in_range(component, "component", 0, m0 - 1)
+    fig, ax = _axes(ax, (7, 4))
     t = sim.time
     idx = (block - 1) * m0 + component
     ax.plot(t, sim.theta[:, idx], "k-", lw=2.2, label=rf"leader $\theta_{{{block}}}$")
@@ -83,16 +167,36 @@ def plot_states(sim, block, component=0, ax=None):
         ax.plot(t, follower[:, i], "--", lw=1.2,
                 label=rf"follower {i + 2}: ${sym.replace('i', str(i + 2))}$")
     what = "estimates" if block < n else "states"
-    _finish(ax, _time_label(sim.dt), "state value (units of the leader's state)",
-            rf"Leader state $\theta_{{{block}}}$ and the followers' {what}", 8)
-    ax.legend(fontsize=8, ncol=2)
-    return fig
+    return _finish(ax, _time_label(sim.dt), "state value (units of the leader's state)",
+                   rf"Leader state $\theta_{{{block}}}$ and the followers' {what}", 8, ncol=2)
 
 
 def plot_tracking_error(sim, ax=None, log=True):
-    """The paper's Fig. 5: E(k) = Σ_i ‖ζ_i(k) - Θ(k)‖²."""
-    plt = _plt()
-    fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(7, 4))
+    """The paper's Fig. 5: E(k) = Σ_i ‖ζ_i(k) - Θ(k)‖².
+
+    Parameters
+    ----------
+    sim : Simulation
+        Any simulation (``store="full"`` or ``"summary"``): only
+        ``sim.tracking_error`` and ``sim.time`` are used.
+    ax : matplotlib.axes.Axes, optional
+        Draw here (default: a new figure).
+    log : bool, optional
+        Logarithmic y axis (default); zeros are drawn at 1e-300.
+
+    Returns
+    -------
+    control.ControlPlot
+        One line, E(k) against time.
+
+    Raises
+    ------
+    InputTypeError
+        `sim` is not a Simulation, `ax` not an Axes, `log` not True/False.
+    """
+    sim = _simulation(sim)
+    log = as_flag(log, "log")
+    fig, ax = _axes(ax, (7, 4))
     data = sim.tracking_error
     (ax.semilogy if log else ax.plot)(sim.time, np.maximum(data, 1e-300) if log else data,
                                       "b-", label=r"$E(k)=\sum_i\|\zeta_i(k)-\Theta(k)\|^2$")
@@ -104,10 +208,35 @@ def plot_energy(sim, gamma, ax=None):
     """The paper's Fig. 6 with γ² (see module docstring).
 
     Draws ``Σ_{t<=T} ‖e(t)‖²`` and ``γ² Σ_{t<T} ‖ω(t)‖²`` against the horizon T.
+
+    Parameters
+    ----------
+    sim : Simulation
+        Any simulation (full or summary): ``sim.energy_e`` and
+        ``sim.energy_w`` are used.
+    gamma : float
+        The level γ > 0 whose bound ``γ² Σ‖ω‖²`` is drawn (for example the
+        design's achieved or certified γ).
+    ax : matplotlib.axes.Axes, optional
+        Draw here (default: a new figure).
+
+    Returns
+    -------
+    control.ControlPlot
+        Two lines: the output energy, then the bound.
+
+    Raises
+    ------
+    InputTypeError
+        `sim` is not a Simulation, `gamma` not a number, `ax` not an Axes.
+    ParameterError
+        ``gamma <= 0``.
+    NonFiniteError
+        `gamma` is NaN or inf.
     """
+    sim = _simulation(sim)
     gamma = as_positive_float(gamma, "gamma")
-    plt = _plt()
-    fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(7, 4))
+    fig, ax = _axes(ax, (7, 4))
     ax.plot(sim.time, sim.energy_e, "b-", label=r"$\sum_{k\leq T}\|e(k)\|^2$")
     ax.plot(sim.time, gamma**2 * sim.energy_w, "r--",
             label=rf"$\gamma^2\sum_{{k<T}}\|\omega(k)\|^2$, $\gamma$={gamma:.4g}")
@@ -142,10 +271,12 @@ def plot_mode_sigmas(problem, F, gamma=None, omega=None, network="auto", ax=None
         (``control.singular_values_response``), "modes" as the pointwise
         maximum over the modes (equal for undirected graphs, Theorem 1),
         "auto": direct up to 300 network states, otherwise modes; None: not drawn.
+    ax : matplotlib.axes.Axes, optional
+        Draw here (default: a new figure).
 
     Returns
     -------
-    matplotlib.figure.Figure
+    control.ControlPlot
         Lines in order: one per mode, then the network (if drawn), then γ
         (if given).  Each mode's peak is marked with a dot (a separate
         ``Line2D`` with a single point, labelled with ``_``).
@@ -155,18 +286,33 @@ def plot_mode_sigmas(problem, F, gamma=None, omega=None, network="auto", ax=None
     >>> import matplotlib; matplotlib.use("Agg")
     >>> import hinf_tracking as ht
     >>> from hinf_tracking import plots
-    >>> fig = plots.plot_mode_sigmas(ht.paper_example(), ht.PAPER_PRINTED["F"], gamma=0.5)
-    >>> round(float(fig.axes[0].get_xlim()[1]), 6)   # stops at Nyquist, π rad/sample
+    >>> cplt = plots.plot_mode_sigmas(ht.paper_example(), ht.PAPER_PRINTED["F"], gamma=0.5)
+    >>> round(float(cplt.axes[0, 0].get_xlim()[1]), 6)   # stops at Nyquist, π rad/sample
     3.141593
+
+    Raises
+    ------
+    InputTypeError
+        `problem` is not a TrackingProblem, `ax` not an Axes, `network` not a
+        string or None.
+    DimensionError
+        F has the wrong shape; `omega` is empty or not 1-D.
+    ParameterError
+        ``gamma <= 0``, an unknown `network`, or `omega` not positive,
+        increasing and at most Nyquist.
     """
     import control as ct
 
     from .network import NetworkClosedLoop
 
+    problem = as_problem(problem)
     F = as_gain(F, problem)
-    omega = _omega_grid(problem.dt) if omega is None else np.asarray(omega, float)
-    plt = _plt()
-    fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(8, 4.5))
+    gamma = as_positive_float(gamma, "gamma", allow_none=True)
+    omega = (_omega_grid(problem.dt) if omega is None
+             else as_frequencies(omega, problem.dt, "omega"))
+    if network is not None:
+        as_str_choice(network, "network", ("auto", "direct", "modes"))
+    fig, ax = _axes(ax, (8, 4.5))
     modes = decoupled_modes(problem, F)
     norms, fpeaks = mode_norms(problem, F)
     sig_modes = []
@@ -187,7 +333,6 @@ def plot_mode_sigmas(problem, F, gamma=None, omega=None, network="auto", ax=None
         ax.loglog(omega, np.max(sig_modes, axis=0), "k:", lw=3,
                   label=r"network $\sigma_{max}$ (max over modes)")
     if gamma is not None:
-        gamma = as_positive_float(gamma, "gamma")
         ax.axhline(gamma, color="r", ls="--", lw=1.5, label=rf"$\gamma$ = {gamma:.4g}")
     ax.set_xlim(omega[0], nyquist_frequency(problem.dt))
     return _finish(ax, f"frequency ω ({_freq_unit(problem.dt)}); Nyquist = π/dt",
@@ -195,33 +340,56 @@ def plot_mode_sigmas(problem, F, gamma=None, omega=None, network="auto", ax=None
                    "Decoupled modes against the network", 8)
 
 
-def plot_mode_bode(problem, F, indices=None, omega=None):
+def plot_mode_bode(problem, F, indices=None, omega=None, ax=None):
     """Bode plots of chosen decoupled modes (python-control's ``bode_plot``).
 
     Parameters
     ----------
+    problem : TrackingProblem
+    F : array_like, shape (n*m0, m_y)
     indices : sequence of int, optional
-        Mode indices in the order of ``problem.eigenvalues``; default: the
-        modes with the smallest and the largest λ.
+        Distinct mode indices in the order of ``problem.eigenvalues``;
+        default: the modes with the smallest and the largest λ.
     omega : array_like, optional
+        Frequencies (rad per time unit): 1-D, positive, increasing, at most
+        Nyquist; default: 600 log-spaced points up to Nyquist.
+    ax : array of matplotlib.axes.Axes, optional
+        Draw here: shape ``(2 p, m)`` with p and m the outputs and inputs of
+        the modes (``p = problem.p``, ``m = problem.m_w``; twice each for the
+        realified modes of complex λ), magnitude and phase rows for each
+        output as in :func:`control.bode_plot`.  A 1-D array is taken as one
+        column; a single Axes is accepted when the shape is ``(1, 1)``.
+        Default: a new figure.
 
     Returns
     -------
     control.ControlPlot
-        ``.figure`` is the matplotlib Figure; the frequency axis stops at
-        the Nyquist frequency.
+        python-control's own; ``.figure`` is the matplotlib Figure and the
+        frequency axis stops at the Nyquist frequency.
+
+    Raises
+    ------
+    InputTypeError
+        `problem` is not a TrackingProblem, `indices` not a sequence of
+        integers, `ax` not an array of Axes.
+    DimensionError
+        F has the wrong shape, `ax` the wrong shape, `indices` empty.
+    ParameterError
+        An index out of range or repeated; a bad `omega`.
     """
     import control as ct
 
+    problem = as_problem(problem)
     F = as_gain(F, problem)
     modes = decoupled_modes(problem, F)
     if indices is None:
         indices = sorted({0, len(modes) - 1})
-    indices = list(indices)
-    for i in indices:
-        if not 0 <= i < len(modes):
-            raise DimensionError(f"indices must be in 0..{len(modes) - 1}, got {i}")
-    omega = _omega_grid(problem.dt) if omega is None else np.asarray(omega, float)
+    indices = as_indices(indices, "indices", len(modes))
+    omega = (_omega_grid(problem.dt) if omega is None
+             else as_frequencies(omega, problem.dt, "omega"))
+    shape = (2 * max(modes[i].noutputs for i in indices),
+             max(modes[i].ninputs for i in indices))
+    ax = as_axes_array(ax, shape, "ax")
     # python-control 0.10.2 mis-indexes explicit labels for non-square MIMO
     # systems, so name the systems and relabel the lines afterwards.
     chosen, pretty = [], {}
@@ -231,17 +399,17 @@ def plot_mode_bode(problem, F, indices=None, omega=None):
         chosen.append(ct.ss(sys.A, sys.B, sys.C, sys.D, sys.dt, name=name))
         pretty[name] = f"mode {i} (λ={np.real(problem.eigenvalues[i]):+.4f})"
     responses = [ct.frequency_response(sys, omega) for sys in chosen]
-    cplt = ct.bode_plot(responses, plot_phase=True)
-    for ax in np.ravel(cplt.axes):
-        for line in ax.lines:
+    cplt = ct.bode_plot(responses, plot_phase=True, ax=ax)
+    for axis in np.ravel(cplt.axes):
+        for line in axis.lines:
             label = line.get_label()
             for name, nice in pretty.items():
                 if label == name or label.endswith(", " + name) or label.endswith(" " + name):
                     line.set_label(label[: len(label) - len(name)] + nice)
-        if ax.get_legend() is not None:
-            ax.legend(fontsize=7)
-    for ax in np.ravel(cplt.axes):
-        ax.set_xlim(omega[0], nyquist_frequency(problem.dt))
+        if axis.get_legend() is not None:
+            axis.legend(fontsize=7)
+    for axis in np.ravel(cplt.axes):
+        axis.set_xlim(omega[0], nyquist_frequency(problem.dt))
     return cplt
 
 
@@ -252,17 +420,38 @@ def plot_norm_vs_lambda(problem, F, num=801, ax=None):
     λ0 = max|λ_i|) covers every mode: the LMI holds on the whole interval
     [-λ0, λ0].
 
+    Parameters
+    ----------
+    problem : TrackingProblem
+    F : array_like, shape (n*m0, m_y)
+    num : int, optional
+        Number of λ's on the open interval (-1, 1), ``>= 1``.
+    ax : matplotlib.axes.Axes, optional
+        Draw here (default: a new figure).
+
     Returns
     -------
-    matplotlib.figure.Figure
+    control.ControlPlot
         Lines: the curve, then the markers of the actual λ_i, then the
         ±λ0 lines.
+
+    Raises
+    ------
+    InputTypeError
+        `problem` is not a TrackingProblem, `num` not an integer, `ax` not
+        an Axes.
+    DimensionError
+        F has the wrong shape.
+    ParameterError
+        ``num < 1``.
     """
+    problem = as_problem(problem)
     F = as_gain(F, problem)
+    num = as_positive_int(num, "num")
+    ax = as_axes(ax)
     lam = np.linspace(-1, 1, num + 2)[1:-1]
     curve = norm_vs_lambda(problem, F, lam)
-    plt = _plt()
-    fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(7, 4))
+    fig, ax = _axes(ax, (7, 4))
     ax.semilogy(lam, np.where(np.isfinite(curve), curve, np.nan), "b-",
                 label=r"$\|\hat A-(1-\lambda)F\tilde C\|_\infty$")
     ev = np.real(problem.eigenvalues)

@@ -44,7 +44,8 @@ import sys
 
 import numpy as np
 
-from .exceptions import HinfTrackingError, SpecError
+from ._validation import as_path, as_positive_int
+from .exceptions import HinfTrackingError, InputTypeError, SpecError
 from .problem import TrackingProblem
 
 __all__ = ["load_spec", "problem_from_spec", "SpecOptions"]
@@ -63,12 +64,23 @@ _ARG_TO_KEY = {"leader_A": "leader.A", "m0": "leader.m0", "follower_A": "followe
 def load_spec(path):
     """Read a TOML (``.toml``) or JSON (``.json``) spec into a dict.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.toml`` or ``.json`` file.
+
+    Returns
+    -------
+    dict
+
     Raises
     ------
+    InputTypeError
+        `path` is not a str or os.PathLike.
     SpecError
         Unreadable file, bad syntax, or an unknown extension.
     """
-    path = str(path)
+    path = as_path(path, "path")
     try:
         with open(path, "rb") as fh:
             raw = fh.read()
@@ -173,11 +185,33 @@ def _adjacency(spec):
 
 
 class SpecOptions:
-    """Design and simulation options of a spec (with defaults)."""
+    """Design and simulation options of a spec (with defaults).
+
+    Parameters
+    ----------
+    spec : dict
+        The spec, as from :func:`load_spec`.
+    order : int
+        The leader's order n*m0 (the length of ``simulation.theta0``).
+
+    Raises
+    ------
+    SpecError
+        A wrong type or value under ``[design]`` or ``[simulation]``; the
+        message names the key.
+    InputTypeError, ParameterError
+        `spec` is not a dict, or `order` not a positive integer.
+    """
 
     def __init__(self, spec, order):
+        if not isinstance(spec, dict):
+            raise InputTypeError(f"spec must be a dict, got {type(spec).__name__}")
+        order = as_positive_int(order, "order")
         self.gamma = _number(spec, "design.gamma", required=False)
         self.eps = _number(spec, "design.eps", required=False)
+        for key, value in (("design.gamma", self.gamma), ("design.eps", self.eps)):
+            if value is not None and not (np.isfinite(value) and value > 0):
+                raise SpecError(f"spec key {key!r} must be a positive number, got {value!r}")
         opt = _get(spec, "design.optimise", required=False, default=True)
         if not isinstance(opt, bool):
             raise SpecError(f"spec key 'design.optimise' must be true or false, got {opt!r}")

@@ -42,7 +42,8 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
-from ._validation import as_matrix, as_positive_float, check_finite
+from ._validation import (as_flag, as_matrix, as_nonneg_float, as_positive_float,
+                          as_square, check_finite)
 from .exceptions import (DimensionError, DirectedGraphError, GraphError,
                          InputTypeError, SpanningTreeError)
 
@@ -119,11 +120,20 @@ def as_adjacency(adjacency):
     if hasattr(adjacency, "is_directed") and hasattr(adjacency, "edges"):
         mat = _networkx_to_sparse(adjacency)
     elif sp.issparse(adjacency):
+        if np.iscomplexobj(adjacency.data) or not (
+                np.issubdtype(adjacency.dtype, np.number) or adjacency.dtype == bool):
+            raise InputTypeError(
+                f"adjacency must be a real numeric matrix, got dtype {adjacency.dtype}")
         mat = sp.csr_matrix(adjacency, dtype=float, copy=True)   # our own copy
         mat.sum_duplicates()
         mat.eliminate_zeros()
     else:
         mat = as_matrix(adjacency, "adjacency")
+    return _check_adjacency(mat)
+
+
+def _check_adjacency(mat):
+    """The checks of :func:`as_adjacency` on a float ndarray or CSR matrix (no copy)."""
     if mat.ndim != 2 or mat.shape[0] != mat.shape[1]:
         raise DimensionError(f"adjacency must be square, got shape {mat.shape}")
     if mat.shape[0] < 2:
@@ -157,13 +167,45 @@ def as_adjacency(adjacency):
     return mat
 
 
+def _graph(adjacency):
+    """A checked adjacency for the helpers below, without copying checked input.
+
+    A float ndarray or CSR matrix is checked in place (every check of
+    :func:`as_adjacency`); anything else goes through :func:`as_adjacency`.
+    """
+    if (isinstance(adjacency, np.ndarray) and adjacency.dtype == np.float64) or (
+            sp.issparse(adjacency) and adjacency.format == "csr"
+            and adjacency.dtype == np.float64):
+        return _check_adjacency(adjacency)
+    return as_adjacency(adjacency)
+
+
+def _check_dbreve(dbreve, name="dbreve"):
+    """D̆ (or any follower-block matrix): square, finite, real, dense or sparse."""
+    if sp.issparse(dbreve):
+        if np.iscomplexobj(dbreve.data) or not np.issubdtype(dbreve.dtype, np.number):
+            raise InputTypeError(f"{name} must be a real numeric matrix, got dtype "
+                                 f"{dbreve.dtype}")
+        if dbreve.shape[0] != dbreve.shape[1] or dbreve.shape[0] == 0:
+            raise DimensionError(f"{name} must be a non-empty square matrix, got shape "
+                                 f"{dbreve.shape}")
+        check_finite(dbreve, name)
+        return dbreve if dbreve.format in ("csr", "csc") else dbreve.tocsr()
+    if isinstance(dbreve, np.ndarray) and dbreve.dtype == np.float64 and dbreve.ndim == 2 \
+            and dbreve.shape[0] == dbreve.shape[1] and dbreve.size:
+        return check_finite(dbreve, name)
+    return as_square(dbreve, name)
+
+
 def degrees(adjacency):
     """Weighted in-degrees ``deg_i`` of the followers, leader column included."""
+    adjacency = _graph(adjacency)
     return np.asarray(adjacency[1:].sum(axis=1)).ravel()
 
 
 def kappa0(adjacency):
     """The paper's κ0 = max over followers of the weighted in-degree."""
+    adjacency = _graph(adjacency)
     return float(np.max(degrees(adjacency)))
 
 
@@ -172,7 +214,12 @@ def _follower_block(adjacency):
 
 
 def is_follower_symmetric(adjacency, rtol=1e-12):
-    """Whether follower links are undirected, ``a_ij == a_ji`` (Assumption 1)."""
+    """Whether follower links are undirected, ``a_ij == a_ji`` (Assumption 1).
+
+    `rtol` (>= 0) is relative to the largest weight (at least 1).
+    """
+    adjacency = _graph(adjacency)
+    rtol = as_nonneg_float(rtol, "rtol")
     block = _follower_block(adjacency)
     if sp.issparse(block):
         diff = abs(block - block.T)
@@ -184,6 +231,7 @@ def is_follower_symmetric(adjacency, rtol=1e-12):
 
 def unreachable_from_leader(adjacency):
     """Followers with no directed path from the leader, as a sorted list."""
+    adjacency = _graph(adjacency)
     graph = sp.csr_matrix(adjacency).T.tocsr()   # graph[j, i] > 0: edge j -> i
     order = csgraph.breadth_first_order(graph, 0, directed=True,
                                         return_predecessors=False)
@@ -204,6 +252,8 @@ def check_assumptions(adjacency, require_undirected=True):
         Some follower cannot be reached from the leader; the message and the
         ``unreachable`` attribute name them.
     """
+    adjacency = _graph(adjacency)
+    require_undirected = as_flag(require_undirected, "require_undirected")
     if require_undirected and not is_follower_symmetric(adjacency):
         block = _follower_block(adjacency)
         if sp.issparse(block):      # find one asymmetric pair without densifying
@@ -241,6 +291,7 @@ def d_breve(adjacency, h):
     h : float
         The paper's positive constant h; ``kappa = kappa0 + h``.
     """
+    adjacency = _graph(adjacency)
     h = as_positive_float(h, "h")
     kappa = kappa0(adjacency) + h
     deg = degrees(adjacency)
@@ -259,12 +310,32 @@ def follower_components(adjacency):
         Follower indices (0-based within D̆, i.e. node index minus one) of
         each component, largest first.
     """
+    adjacency = _graph(adjacency)
     block = sp.csr_matrix(_follower_block(adjacency))
     ncomp, labels = csgraph.connected_components(block, directed=True,
                                                  connection="weak")
     comps = [np.flatnonzero(labels == k) for k in range(ncomp)]
     comps.sort(key=len, reverse=True)
     return comps
+
+
+def _check_components(components, n):
+    """Follower components: a list of disjoint integer index arrays covering 0..n-1."""
+    if isinstance(components, (str, bytes, np.ndarray)) or not hasattr(components, "__iter__"):
+        raise InputTypeError("components must be a list of integer index arrays (as from "
+                             f"follower_components), got {type(components).__name__}")
+    out = []
+    for k, comp in enumerate(components):
+        arr = np.asarray(comp)
+        if arr.ndim != 1 or not np.issubdtype(arr.dtype, np.integer) or arr.size == 0:
+            raise InputTypeError(f"components[{k}] must be a non-empty 1-D integer index "
+                                 f"array, got {comp!r}")
+        out.append(arr)
+    flat = np.concatenate(out) if out else np.zeros(0, dtype=int)
+    if flat.size != n or np.any(np.sort(flat) != np.arange(n)):
+        raise DimensionError(f"components must split the followers 0..{n - 1} into "
+                             f"disjoint groups; got {flat.size} indices for {n} followers")
+    return out
 
 
 def _banded(block):
@@ -310,8 +381,13 @@ def breve_eigenvalues(dbreve, symmetric=True, components=None):
     dbreve : ndarray or sparse matrix
     symmetric : bool
     components : list of ndarray, optional
-        Follower components, as from :func:`follower_components`.
+        Follower components, as from :func:`follower_components`: disjoint
+        integer index arrays covering ``0..len(dbreve)-1``.
     """
+    dbreve = _check_dbreve(dbreve)
+    symmetric = as_flag(symmetric, "symmetric")
+    if components is not None:
+        components = _check_components(components, dbreve.shape[0])
     if not symmetric:
         dense = dbreve.toarray() if sp.issparse(dbreve) else np.asarray(dbreve)
         ev = np.linalg.eigvals(dense)
@@ -344,6 +420,9 @@ def extreme_breve_eigenvalues(dbreve, kappa, tol=1e-10):
     ``λ_min = 1 - μ_max/κ`` (shift at the Gershgorin bound ``max_i 2 deg_i``,
     above every μ).
     """
+    dbreve = _check_dbreve(dbreve)
+    kappa = as_positive_float(kappa, "kappa")
+    tol = as_nonneg_float(tol, "tol")
     n = dbreve.shape[0]
     if n <= 200 or not sp.issparse(dbreve):
         ev = breve_eigenvalues(dbreve, symmetric=True)
@@ -365,5 +444,18 @@ def extreme_breve_eigenvalues(dbreve, kappa, tol=1e-10):
 
 
 def lambda_range(h, kappa):
-    """The interval ``[-1 + 2h/κ, 1)`` that holds every λ_i (see module notes)."""
+    """The interval ``[-1 + 2h/κ, 1)`` that holds every λ_i (see module notes).
+
+    Raises
+    ------
+    ParameterError
+        ``h <= 0`` or ``kappa < h`` (κ = κ0 + h with κ0 >= 0).
+    """
+    h = as_positive_float(h, "h")
+    kappa = as_positive_float(kappa, "kappa")
+    if kappa < h:
+        from .exceptions import ParameterError
+
+        raise ParameterError(f"kappa must be >= h (kappa = kappa0 + h), got kappa = "
+                             f"{kappa} and h = {h}")
     return -1.0 + 2.0 * h / kappa, 1.0
