@@ -36,16 +36,79 @@ the equivalent form divided by γ (variables ``P_i/γ``, ``G/γ``, ``W/γ``), in
 which Theorem 2's solution maps to ``P_i = G = P``, ``W = V``: the same bound
 ``p_max`` applies to both designs, and large γ does not inflate the variables.
 
+Decay rate: every mode's spectral radius below r (D-stability in a disk)
+-------------------------------------------------------------------------
+Chilali and Gahinet's disk region [2]_ centred at 0 with radius r: the
+eigenvalues of A lie in ``|z| < r`` if and only if A/r is Schur, i.e. some
+X ≻ 0 has ``AᵀXA - r²X ≺ 0``.  (For an eigenpair ``Av = zv``,
+``v*(r²X - AᵀXA)v = (r² - |z|²) v*Xv > 0`` gives ``|z| < r``.)  It is a
+*separate* LMI beside the bounded-real one, which keeps certifying the H∞
+bound of the *unscaled* mode: the two share only what defines the gain.
+
+* Spectrum design (:func:`spectrum_radius_lmi`): one matrix per mode with its
+  own X_i, sharing the slack G and W with the bounded-real LMIs (so the gain
+  is the same ``F = G⁻¹W``)::
+
+      [ G + Gᵀ - X_i   GÂ - (1-λ_i)WC̃ ]
+      [ *              r² X_i          ]  ≻ 0.
+
+  Its (2,2) block gives X_i ≻ 0, its (1,1) block ``G + Gᵀ ≻ X_i ≻ 0`` (G is
+  invertible), ``G X_i⁻¹ Gᵀ ⪰ G + Gᵀ - X_i`` turns it into
+  ``[[G X_i⁻¹ Gᵀ, GA_i], [*, r²X_i]] ≻ 0``, the congruence ``diag(G⁻¹, I)``
+  into ``[[X_i⁻¹, A_i], [A_iᵀ, r²X_i]] ≻ 0``, and the Schur complement into
+  ``r²X_i - A_iᵀX_iA_i ≻ 0``: ``ρ(A_i) < r``.  The matrix is homogeneous in
+  (G, W, X_i), so the γ-scaling of the bounded-real LMI is harmless, and it is
+  affine in λ: with ``X(λ) = X0 + λX1`` it holds on a whole interval when it
+  holds at both ends.  At r = 1 it is implied by the bounded-real LMI
+  (``X_i = P_i``, a principal submatrix), so it does not restrict anything.
+* Theorem 2 (:func:`theorem2_radius_lmi`): the same S-procedure as (16),
+  with the common P (F = P⁻¹V ties the Lyapunov matrix to the gain, so a
+  separate Lyapunov variable would make the LMI bilinear) and its own
+  multiplier ε_r::
+
+      [ -P            PÂ - VC̃                 V      ]
+      [ (PÂ - VC̃)ᵀ   -r²P + ε_r λ0² C̃ᵀC̃     0      ]  ≺ 0.
+      [ Vᵀ            0                       -ε_r I ]
+
+  With ``A_λ = Â - (1-λ)FC̃``, ``PA_λ = (PÂ - VC̃) + λVC̃`` and, for every
+  |λ| <= λ0, ``λ(UWᵀ + WUᵀ) ⪯ ε_r⁻¹UUᵀ + ε_r λ0² WWᵀ`` with ``U = [V; 0]``,
+  ``W = [0; C̃ᵀ]``; by Schur's complement on ``-ε_r I`` the LMI gives
+  ``[[-P, PA_λ], [*, -r²P]] ≺ 0``, i.e. ``A_λᵀPA_λ - r²P ≺ 0``: ``ρ(A_λ) < r``
+  for every |λ| <= λ0, while (16)-(17) keep certifying γ.  At r = 1 it is
+  implied by (16) (drop the B̂ω row and the μCᵀC term, ε_r = ε).
+
+Theorem 2's λ0 may be given (``lam0``): a design for every graph whose
+eigenvalues lie in [a, b] uses ``λ0 = max(|a|, |b|)``.
+
+Common quadratic certificate of a switched system
+-------------------------------------------------
+:func:`bounded_real_lmi` is the bounded-real LMI of a given system
+``x⁺ = Ax + Bω, e = Cx`` with a symmetric P, in the same γ-scaled form::
+
+    [ P     PA   PB   0    ]
+    [ AᵀP   P    0    Cᵀ/γ ]  ≻ 0.
+    [ BᵀP   0    I    0    ]
+    [ 0     C/γ  0    I    ]
+
+Schur complements on the (1,1) and (4,4) blocks give, with ``P̃ = γ²P``,
+``[[P̃ - AᵀP̃A - CᵀC, -AᵀP̃B], [*, γ²I - BᵀP̃B]] ≻ 0``: the storage
+``V(x) = xᵀP̃x`` satisfies ``V(x⁺) - V(x) < γ²‖ω‖² - ‖e‖²`` for every
+(x, ω) ≠ 0.  One P for several A's is the switching certificate of
+:mod:`hinf_tracking.switching`.
+
 References
 ----------
 .. [1] M. C. de Oliveira, J. C. Geromel and J. Bernussou, "Extended H2 and H∞
    norm characterizations and controller parametrizations for discrete-time
    systems", Int. J. Control 75(9), 666-679, 2002.
+.. [2] M. Chilali and P. Gahinet, "H∞ design with pole placement constraints:
+   an LMI approach", IEEE Trans. Automatic Control 41(3), 358-367, 1996.
 """
 
 import numpy as np
 
 __all__ = ["NUMPY", "picos_algebra", "theorem2_lmis", "spectrum_lmi",
+           "theorem2_radius_lmi", "spectrum_radius_lmi", "bounded_real_lmi",
            "max_eig", "min_eig"]
 
 
@@ -81,19 +144,20 @@ def picos_algebra():
                     transpose=lambda a: a.T)
 
 
-def theorem2_lmis(alg, prob, P, V, eps, mu, gamma_sq):
+def theorem2_lmis(alg, prob, P, V, eps, mu, gamma_sq, lam0=None):
     """The matrices of (16) (must be ≺ 0) and (17) (must be ≻ 0).
 
     ``mu`` is 1/γ² and ``gamma_sq`` is γ²; pass both (one may be a variable
     only through ``mu``, since (17) is then used in the form ``P - μCᵀC``).
     When ``gamma_sq`` is None, the second matrix returned is ``P - μ CᵀC``.
+    ``lam0`` replaces the problem's λ0 (None: ``prob.lambda0``).
     """
     n, my, mw = prob.order, prob.m_y, prob.m_w
     Ah, Ct, Bw, C = (alg.const(x) for x in (prob.leader_A, prob.C_tilde,
                                               prob.B_hat_w, prob.C))
     CtC = alg.const(prob.C.T @ prob.C)
     CtCt = alg.const(prob.C_tilde.T @ prob.C_tilde)
-    lam0sq = prob.lambda0 ** 2
+    lam0sq = (prob.lambda0 if lam0 is None else lam0) ** 2
     PA_VC = alg.mul(P, Ah) - alg.mul(V, Ct)
     PB = alg.mul(P, Bw)
     Z = alg.zeros
@@ -130,6 +194,60 @@ def spectrum_lmi(alg, prob, G, W, Pi, lam, gamma):
         [alg.T(GA), Pi, Z(n, mw), alg.T(Cg)],
         [alg.T(GB), Z(mw, n), alg.eye(mw), Z(mw, p)],
         [Z(p, n), Cg, Z(p, mw), alg.eye(p)],
+    ])
+
+
+def theorem2_radius_lmi(alg, prob, P, V, eps_r, radius, lam0=None):
+    """Theorem 2's disk LMI (must be ≺ 0): ρ(Â - (1-λ)FC̃) < r for all |λ| <= λ0.
+
+    ``[[-P, PÂ-VC̃, V], [*, -r²P + ε_r λ0² C̃ᵀC̃, 0], [Vᵀ, 0, -ε_r I]]``, with
+    F = P⁻¹V and its own multiplier ε_r (proof in the module docstring).
+    ``lam0`` replaces the problem's λ0 (None: ``prob.lambda0``).
+    """
+    n, my = prob.order, prob.m_y
+    Ah, Ct = alg.const(prob.leader_A), alg.const(prob.C_tilde)
+    CtCt = alg.const(prob.C_tilde.T @ prob.C_tilde)
+    lam0sq = (prob.lambda0 if lam0 is None else lam0) ** 2
+    PA_VC = alg.mul(P, Ah) - alg.mul(V, Ct)
+    Z = alg.zeros
+    return alg.block([
+        [-P, PA_VC, V],
+        [alg.T(PA_VC), -(radius ** 2) * P + (eps_r * lam0sq) * CtCt, Z(n, my)],
+        [alg.T(V), Z(my, n), -eps_r * alg.eye(my)],
+    ])
+
+
+def spectrum_radius_lmi(alg, prob, G, W, X, lam, radius):
+    """The spectrum design's disk LMI of one mode (must be ≻ 0): ρ(A_λ) < r.
+
+    ``[[G + Gᵀ - X, GÂ - (1-λ)WC̃], [*, r² X]]`` with the bounded-real LMIs'
+    G and W (F = G⁻¹W) and the mode's own X (proof in the module docstring).
+    """
+    Ah, Ct = alg.const(prob.leader_A), alg.const(prob.C_tilde)
+    GA = alg.mul(G, Ah) - (1.0 - lam) * alg.mul(W, Ct)
+    return alg.block([
+        [G + alg.T(G) - X, GA],
+        [alg.T(GA), (radius ** 2) * X],
+    ])
+
+
+def bounded_real_lmi(alg, A, B, C, P, gamma):
+    """The γ-scaled bounded-real LMI of ``(A, B, C, 0)`` with a symmetric P (≻ 0).
+
+    ``[[P, PA, PB, 0], [AᵀP, P, 0, Cᵀ/γ], [BᵀP, 0, I, 0], [0, C/γ, 0, I]]``;
+    ``γ = inf`` leaves the Lyapunov inequality only.  See the module docstring
+    for what it proves (storage ``xᵀ(γ²P)x``).
+    """
+    A, B, C = (np.asarray(M, dtype=float) for M in (A, B, C))
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    Ak, Bk, Cg = alg.const(A), alg.const(B), alg.const(C / gamma)
+    PA, PB = alg.mul(P, Ak), alg.mul(P, Bk)
+    Z = alg.zeros
+    return alg.block([
+        [P, PA, PB, Z(n, p)],
+        [alg.T(PA), P, Z(n, m), alg.T(Cg)],
+        [alg.T(PB), Z(m, n), alg.eye(m), Z(m, p)],
+        [Z(p, n), Cg, Z(p, m), alg.eye(p)],
     ])
 
 

@@ -203,9 +203,50 @@ class TrackingProblem:
         from the sparse extreme-eigenvalue route, which never forms D̆ densely.
         """
         if self.is_undirected and self.is_sparse:
-            return topology.extreme_breve_eigenvalues(self.D_breve, self.kappa)
+            lo, hi = self.spectrum.extremes()
+            gap = self.spectrum.gap()          # 1 - λ_max to high relative accuracy
+            return float(lo.value), float(1.0 - gap.value)
         ev = np.real(self.eigenvalues)
         return float(ev[0]), float(ev[-1])
+
+    @cached_property
+    def spectrum(self):
+        """The spectrum oracle of a symmetric D̆ (:class:`~hinf_tracking.spectrum.BreveSpectrum`):
+        extreme eigenvalues, counts and windows without forming a large sparse
+        D̆ densely.
+
+        Raises
+        ------
+        TheoremNotApplicableError
+            A directed follower graph (D̆ is not symmetric).
+        """
+        from .exceptions import TheoremNotApplicableError
+        from .spectrum import BreveSpectrum
+
+        if not self.is_undirected:
+            raise TheoremNotApplicableError(
+                "the spectrum oracle needs a symmetric D̆ (undirected follower graph); "
+                "this problem has directed follower links")
+        return BreveSpectrum(self.D_breve, self.kappa, self.components, progress=False)
+
+    @cached_property
+    def spectral_interval(self):
+        """``(λ_min, λ_max)`` of D̆: the interval a ``lambda_range`` design must
+        cover for this graph.
+
+        A gain from ``synthesize(..., lambda_range=(a, b))`` is certified for
+        every undirected graph (with this leader, sensing and output) whose
+        interval lies in [a, b]; this property is how to check a graph against
+        it.  Equal to :attr:`lambda_extremes` (real parts for a directed graph).
+
+        Examples
+        --------
+        >>> import hinf_tracking as ht
+        >>> lo, hi = ht.paper_example().spectral_interval
+        >>> bool(-1 < lo < 0 < hi < 1)
+        True
+        """
+        return self.lambda_extremes
 
     @cached_property
     def lambda0(self):

@@ -31,6 +31,45 @@ in :mod:`hinf_tracking.gamma_search`, the solver plumbing (options per problem,
 cvxopt's global options never changed) in :mod:`hinf_tracking.solvers`, the
 result types in :mod:`hinf_tracking.design`.
 
+Decay rate (``radius=r``)
+-------------------------
+The H∞ bound does not see the modes that ω does not excite (on the paper's
+example the leader's integrators), and the unconstrained optimum puts them
+next to the unit circle: tracking then takes thousands of steps.
+``radius=r`` (0 < r <= 1) adds, beside the bounded-real LMIs, a disk
+(D-stability) LMI that proves every mode's spectral radius is below r; the
+two share only the variables that define F, so the H∞ bound keeps its
+meaning for the *unscaled* system (proofs in :mod:`hinf_tracking.lmi`):
+
+* ``method="spectrum"``: one disk LMI per eigenvalue (or affine in λ at the
+  ends, like the bounded-real LMIs), each with its own Lyapunov matrix X_i
+  and the common G, W;
+* ``method="theorem2"``: the disk LMI for every |λ| <= λ0 by the same
+  S-procedure as (16), with Theorem 2's P (F = P⁻¹V forbids a separate
+  Lyapunov matrix: the LMI would be bilinear) and its own multiplier ε_r.
+
+The numpy re-check verifies the disk LMIs at the margin *and* the radius
+directly (``ModeFamily.spectral_radii() <= r``).  When γ is minimised the
+disk LMIs are first solved alone at γ = ∞: if they fail, no γ can succeed and
+:class:`InfeasibleError` is raised at once.  At r = 1 the disk LMIs are
+implied by the bounded-real ones, so the certified γ is the unconstrained
+one (up to the bisection tolerance).
+
+Robust to the graph (``lambda_range=(a, b)``)
+---------------------------------------------
+A gain certified for *every* undirected graph whose D̆ spectrum lies in
+[a, b] (-1 < a <= b < 1; a graph's interval is
+:attr:`TrackingProblem.spectral_interval`).  The mode matrix and the
+bounded-real LMI are affine in λ, so ``method="spectrum"`` imposes the LMI
+with ``P(λ) = P0 + λP1`` (and ``X(λ) = X0 + λX1`` for the radius) at λ = a
+and λ = b only: at any λ = (1-t)a + tb the LMI matrix is the convex
+combination ``(1-t)M(a) + tM(b) ≻ 0``.  ``method="theorem2"`` uses
+λ0 = max(|a|, |b|), which covers [-λ0, λ0] ⊇ [a, b].  The problem's own graph
+must lie in [a, b] (its modes are certified too).  The re-check: the LMIs at
+both ends in numpy (the proof), and the exact norm curve ``g(λ)``
+(``ModeFamily.curve``) on a grid of :data:`RANGE_GRID` points of [a, b] below
+γ, with the spectral radii below r, as a sanity check.
+
 The spectrum route's warm start
 -------------------------------
 When γ is minimised with ``method="spectrum"``, the search by default first
@@ -38,34 +77,239 @@ runs Theorem 2's whole γ bisection and uses its optimum as the upper end of
 its own search (Theorem 2's solution maps to a spectrum solution at the same
 γ, see :mod:`hinf_tracking.lmi`): the spectrum design is then never worse than
 Theorem 2, at the price of Theorem 2's solves.  ``warm_start=False`` skips it.
+With ``radius`` or ``lambda_range`` the warm start is Theorem 2 with the same
+constraints, still a valid upper end: Theorem 2's (P, V) maps to
+``G = P_i = X_i = P``, ``W = V`` (``P0 = P, P1 = 0`` in the affine form), and
+its disk LMI for all |λ| <= λ0 gives ``r²P - A_λᵀPA_λ ≻ 0``, which is each
+spectrum disk LMI after the Schur complement.
+
+References
+----------
+.. [1] G. Wen and V. Ugrinovskii, CDC 2013, Theorem 2.
+.. [2] M. Chilali and P. Gahinet, "H∞ design with pole placement constraints:
+   an LMI approach", IEEE Trans. Automatic Control 41(3), 358-367, 1996.
 """
 
+import numbers
 import time
 
 import numpy as np
 
 from . import lmi
 from ._validation import as_choice, as_gain, as_positive_float
-from .certificates import HINT, certify_spectrum, certify_theorem2
+from .certificates import HINT, certify_spectrum, certify_theorem2, mode_certificate
 from .design import Candidate, Design, design_from
-from .exceptions import (InfeasibleError, NotDetectableError, ParameterError,
+from .exceptions import (CertificateError, InfeasibleError, InputTypeError,
+                         NonFiniteError, NotDetectableError, ParameterError,
                          TheoremNotApplicableError)
+from .family import ModeFamily
 from .gamma_search import GAMMA_CAP, bisect_gamma
 from .solvers import CHECK_MARGIN, check_solver, margin, solve, value
 
 __all__ = ["synthesize", "theorem2_certificate", "Design", "certify_theorem2",
-           "certify_spectrum", "DEFAULT_P_MAX", "CHECK_MARGIN", "GAMMA_CAP"]
+           "certify_spectrum", "certify_theorem2_constrained",
+           "certify_spectrum_constrained", "DEFAULT_P_MAX", "CHECK_MARGIN", "GAMMA_CAP",
+           "RANGE_GRID"]
 
 #: default bound on ‖P‖₂ (Theorem 2) and on ‖P_i‖₂, ‖G‖₂ (scaled spectrum LMI)
 DEFAULT_P_MAX = 1e6
 METHODS = ("theorem2", "spectrum")
+#: points of the sanity grid of [a, b] in a ``lambda_range`` certificate
+RANGE_GRID = 201
+
+
+# -- the extra constraints: checks and certificates ------------------------------
+def _check_radius(radius):
+    """``radius`` as a float in (0, 1], or None."""
+    if radius is None:
+        return None
+    r = as_positive_float(radius, "radius")
+    if r > 1.0:
+        raise ParameterError(
+            f"radius must be in (0, 1] (a bound on every mode's spectral radius); "
+            f"got {radius!r}")
+    return r
+
+
+def _check_lambda_range(problem, lambda_range):
+    """``lambda_range`` as a float pair (a, b), -1 < a <= b < 1, covering the
+    problem's own spectrum; or None."""
+    if lambda_range is None:
+        return None
+    what = ("lambda_range must be a pair (a, b) of real numbers with "
+            "-1 < a <= b < 1")
+    if isinstance(lambda_range, (str, bytes)) or not hasattr(lambda_range, "__len__") \
+            or len(lambda_range) != 2:
+        raise InputTypeError(f"{what}; got {lambda_range!r}")
+    for x in lambda_range:
+        if isinstance(x, bool) or not isinstance(x, numbers.Real):
+            raise InputTypeError(f"{what}; got {lambda_range!r}")
+    a, b = (float(x) for x in lambda_range)
+    if not (np.isfinite(a) and np.isfinite(b)):
+        raise NonFiniteError(f"{what}; got {lambda_range!r}")
+    if not -1.0 < a <= b < 1.0:
+        raise ParameterError(f"{what}; got ({a:g}, {b:g})")
+    lo, hi = problem.spectral_interval
+    tol = 1e-9
+    if lo < a - tol or hi > b + tol:
+        raise ParameterError(
+            f"lambda_range must cover this problem's own spectrum, "
+            f"problem.spectral_interval = ({lo:.6g}, {hi:.6g}); got ({a:.6g}, {b:.6g})")
+    return a, b
+
+
+def _range_lam0(lambda_range):
+    return None if lambda_range is None else max(abs(lambda_range[0]),
+                                                 abs(lambda_range[1]))
+
+
+def _direct_checks(problem, F, gamma, radius, lambda_range):
+    """The checks that use no LMI: spectral radii <= r, and on a lambda_range
+    the exact norm curve (and radii) on a grid of [a, b].  Returns a dict."""
+    fam = ModeFamily(problem, F)
+    info = {}
+    if radius is not None:
+        rho = float(np.max(fam.spectral_radii()))
+        if not rho <= radius:
+            raise CertificateError(
+                f"a mode's spectral radius {rho:.9g} exceeds radius={radius:.6g}",
+                status="radius check failed", hint=HINT)
+        info["certified_radius"] = rho
+    if lambda_range is not None:
+        a, b = lambda_range
+        grid = np.linspace(a, b, RANGE_GRID) if b > a else np.array([a])
+        norms, _ = fam.curve(grid)
+        worst = float(np.max(norms))
+        if not np.all(np.isfinite(norms)) or worst > gamma * (1 + 1e-9):
+            raise CertificateError(
+                f"the exact norm curve on lambda_range=({a:.6g}, {b:.6g}) reaches "
+                f"{worst:.6g} > gamma={gamma:.6g} (the LMIs say it cannot: numerical "
+                "trouble)", status="range check failed", hint=HINT)
+        info["range_grid_max_norm"] = worst
+        if radius is not None:
+            rho = float(np.max(fam.spectral_radii(grid)))
+            if not rho <= radius:
+                raise CertificateError(
+                    f"on lambda_range a mode's spectral radius {rho:.9g} exceeds "
+                    f"radius={radius:.6g}", status="radius check failed", hint=HINT)
+            info["range_grid_max_radius"] = rho
+    return info
+
+
+def certify_theorem2_constrained(problem, P, V, eps, gamma, *, radius=None, eps_r=None,
+                                 lambda_range=None):
+    """Re-check Theorem 2 with a radius and/or a λ range; ``(F, margin, norms, info)``.
+
+    (16)-(17) with ``λ0 = max(|a|, |b|)`` (the problem's λ0 without a range),
+    the disk LMI with multiplier ``eps_r`` when `radius` is given (all at the
+    margin ``CHECK_MARGIN · max(1, ‖P‖₂)``), the exact mode norms of the
+    problem's graph, and the direct checks of the module docstring.
+
+    Raises
+    ------
+    CertificateError
+        Any check fails.
+
+    Examples
+    --------
+    >>> import hinf_tracking as ht
+    >>> from hinf_tracking.synthesis import certify_theorem2_constrained
+    >>> prob = ht.paper_example()
+    >>> d = ht.synthesize(prob, gamma=1.0, eps=0.25, radius=0.999)
+    >>> F, m, norms, info = certify_theorem2_constrained(
+    ...     prob, d.P, d.V, d.eps, 1.0, radius=0.999, eps_r=d.details["eps_radius"])
+    >>> bool(m < 0 and info["certified_radius"] < 0.999)
+    True
+    """
+    P = 0.5 * (np.asarray(P, float) + np.asarray(P, float).T)
+    V = np.asarray(V, float)
+    scale = max(1.0, float(np.linalg.norm(P, 2)))
+    need = CHECK_MARGIN * scale
+    lam0 = _range_lam0(lambda_range)
+    m16, m17 = lmi.theorem2_lmis(lmi.NUMPY, problem, P, V, float(eps), 1.0 / gamma**2,
+                                 gamma**2, lam0=lam0)
+    top, low17 = lmi.max_eig(m16), lmi.min_eig(m17)
+    if lmi.min_eig(P) <= 0 or top >= -need or low17 <= need:
+        raise CertificateError(
+            f"Theorem 2 LMIs fail the numpy re-check at gamma={gamma:.6g}: "
+            f"max eig (16) = {top:.3g}, min eig (17) = {low17:.3g}, "
+            f"required margin {need:.3g}", status="certificate failed", hint=HINT)
+    worst = max(top, -low17)
+    if radius is not None:
+        if eps_r is None or not eps_r > 0:
+            raise CertificateError(f"the disk LMI needs eps_r > 0, got {eps_r!r}",
+                                   status="certificate failed", hint=HINT)
+        top_r = lmi.max_eig(lmi.theorem2_radius_lmi(lmi.NUMPY, problem, P, V,
+                                                    float(eps_r), radius, lam0))
+        if top_r >= -need:
+            raise CertificateError(
+                f"Theorem 2's disk LMI (radius={radius:.6g}) fails the numpy re-check: "
+                f"max eig {top_r:.3g}, required margin {need:.3g}",
+                status="certificate failed", hint=HINT)
+        worst = max(worst, top_r)
+    F = np.linalg.solve(P, V)
+    norms = mode_certificate(problem, F, gamma)
+    info = _direct_checks(problem, F, gamma, radius, lambda_range)
+    return F, worst / scale, norms, info
+
+
+def certify_spectrum_constrained(problem, G, W, P_list, lams, gamma, *, radius=None,
+                                 X_list=None, lambda_range=None):
+    """Re-check the spectrum LMIs with a radius and/or a λ range.
+
+    :func:`certify_spectrum` (bounded-real LMIs at `lams`, exact mode norms),
+    then the disk LMIs with ``X_list`` at `lams` at the margin
+    ``CHECK_MARGIN · max(1, ‖G‖₂, ‖X_i‖₂)``, then the direct checks of the
+    module docstring.  With a `lambda_range`, `lams` are its ends and
+    ``P_list``, ``X_list`` the affine matrices evaluated there.
+
+    Returns
+    -------
+    F, margin, norms, info
+
+    Raises
+    ------
+    CertificateError
+        Any check fails.
+    """
+    F, lmi_margin, norms = certify_spectrum(problem, G, W, P_list, lams, gamma)
+    if radius is not None:
+        G = np.asarray(G, float)
+        W = np.asarray(W, float)
+        if X_list is None or len(X_list) != len(lams):
+            raise CertificateError("the disk LMIs need one X per lambda",
+                                   status="certificate failed", hint=HINT)
+        scale = max([1.0, float(np.linalg.norm(G, 2))]
+                    + [float(np.linalg.norm(X, 2)) for X in X_list])
+        low = min(lmi.min_eig(lmi.spectrum_radius_lmi(lmi.NUMPY, problem, G, W, X,
+                                                      float(lam), radius))
+                  for X, lam in zip(X_list, lams))
+        if low <= CHECK_MARGIN * scale:
+            raise CertificateError(
+                f"spectrum disk LMIs (radius={radius:.6g}) fail the numpy re-check: "
+                f"min eig {low:.3g}, required margin {CHECK_MARGIN * scale:.3g}",
+                status="certificate failed", hint=HINT)
+        lmi_margin = max(lmi_margin, -low / scale)
+    info = _direct_checks(problem, F, gamma, radius, lambda_range)
+    return F, lmi_margin, norms, info
+
+
+def _constraint_text(radius, lambda_range):
+    parts = []
+    if radius is not None:
+        parts.append(f"radius={radius:.6g}")
+    if lambda_range is not None:
+        parts.append(f"lambda_range=({lambda_range[0]:.6g}, {lambda_range[1]:.6g})")
+    return "" if not parts else " (" + ", ".join(parts) + ")"
 
 
 # -- Theorem 2 ------------------------------------------------------------------
-def _theorem2_problem(problem, gamma, eps, p_max, F=None):
+def _theorem2_problem(problem, gamma, eps, p_max, F=None, radius=None, lam0=None):
     """PICOS problem for Theorem 2 at fixed γ (γ None: maximise μ = 1/γ²).
 
     With a given gain F, V = P F is not a variable (certificate of that F).
+    With `radius`, the disk LMI (own multiplier ε_r) is added; `lam0`
+    replaces the problem's λ0.  Returns ``(pp, P, V, eps, mu, eps_r)``.
     """
     import picos as pc
 
@@ -78,73 +322,107 @@ def _theorem2_problem(problem, gamma, eps, p_max, F=None):
     e = pc.RealVariable("eps") if eps is None else eps
     mu = pc.RealVariable("mu") if gamma is None else 1.0 / gamma**2
     m16, m17 = lmi.theorem2_lmis(alg, problem, P, V, e, mu,
-                                 None if gamma is None or np.isinf(gamma) else gamma**2)
+                                 None if gamma is None or np.isinf(gamma) else gamma**2,
+                                 lam0=lam0)
     pp.add_constraint(m16 << -delta * np.eye(m16.shape[0]))
     pp.add_constraint(m17 >> delta * np.eye(m17.shape[0]))
     pp.add_constraint(P >> delta * np.eye(n))
     pp.add_constraint(P << p_max * np.eye(n))
     if eps is None:
         pp.add_constraint(e >= delta)
+    er = None
+    if radius is not None:
+        er = pc.RealVariable("eps_r")
+        mr = lmi.theorem2_radius_lmi(alg, problem, P, V, er, radius, lam0)
+        pp.add_constraint(mr << -delta * np.eye(mr.shape[0]))
+        pp.add_constraint(er >= delta)
     if gamma is None:
         pp.add_constraint(mu >= 0)
         pp.set_objective("max", mu)
     else:
         pp.set_objective("find")
-    return pp, P, V, e, mu
+    return pp, P, V, e, mu, er
 
 
-def _theorem2_at(problem, gamma, eps, p_max, solver, options):
-    pp, P, V, e, _ = _theorem2_problem(problem, gamma, eps, p_max)
-    rec = solve(pp, solver, options, gamma)
-    if not rec.ok:
-        raise InfeasibleError(f"Theorem 2 LMIs have no solution at gamma={gamma:.6g}",
-                              status=rec.status, hint=HINT)
+def _theorem2_candidate(problem, P, V, e, er, eps, gamma, status, seconds, radius,
+                        lambda_range):
+    """Certify a Theorem 2 solution; the unconstrained route is unchanged."""
     Pv, Vv = value(P), value(V)
     ev = float(e.value) if eps is None else eps
-    F, lmi_margin, norms = certify_theorem2(problem, Pv, Vv, ev, gamma)
-    return Candidate(F, gamma, rec.status, norms, lmi_margin, Pv, Vv, ev,
-                     {"solve_seconds": rec.seconds})
+    details = {"solve_seconds": seconds}
+    if radius is None and lambda_range is None:
+        F, lmi_margin, norms = certify_theorem2(problem, Pv, Vv, ev, gamma)
+    else:
+        erv = None if er is None else float(er.value)
+        F, lmi_margin, norms, info = certify_theorem2_constrained(
+            problem, Pv, Vv, ev, gamma, radius=radius, eps_r=erv,
+            lambda_range=lambda_range)
+        details.update(info, radius=radius, lambda_range=lambda_range, eps_radius=erv,
+                       lambda0_used=(problem.lambda0 if lambda_range is None
+                                     else _range_lam0(lambda_range)))
+    return Candidate(F, gamma, status, norms, lmi_margin, Pv, Vv, ev, details)
 
 
-def _theorem2_stabilisable(problem, eps, p_max, solver, options):
+def _theorem2_at(problem, gamma, eps, p_max, solver, options, radius=None,
+                 lambda_range=None):
+    pp, P, V, e, _, er = _theorem2_problem(problem, gamma, eps, p_max, radius=radius,
+                                           lam0=_range_lam0(lambda_range))
+    rec = solve(pp, solver, options, gamma)
+    if not rec.ok:
+        raise InfeasibleError(f"Theorem 2 LMIs{_constraint_text(radius, lambda_range)} "
+                              f"have no solution at gamma={gamma:.6g}",
+                              status=rec.status, hint=HINT)
+    return _theorem2_candidate(problem, P, V, e, er, eps, gamma, rec.status, rec.seconds,
+                               radius, lambda_range)
+
+
+def _theorem2_stabilisable(problem, eps, p_max, solver, options, radius=None,
+                           lambda_range=None):
     """Raise InfeasibleError when Theorem 2 fails even at γ = ∞ (μ = 0).
 
     At μ = 0 the LMI only asks for one Lyapunov matrix for every mode
-    Â - (1-λ)FC̃ with |λ| <= λ0.  When that fails no γ can succeed, and the
-    γ search would only climb to its cap.
+    Â - (1-λ)FC̃ with |λ| <= λ0 (and, with a radius, the disk LMI).  When that
+    fails no γ can succeed, and the γ search would only climb to its cap.
     """
-    pp, *_ = _theorem2_problem(problem, np.inf, eps, p_max)
+    lam0 = _range_lam0(lambda_range)
+    pp, *_ = _theorem2_problem(problem, np.inf, eps, p_max, radius=radius, lam0=lam0)
     rec = solve(pp, solver, options, np.inf)
     status = rec.status
     if not rec.ok:
+        lam0 = problem.lambda0 if lam0 is None else lam0
+        extra = "" if radius is None else (
+            f" that also proves every mode's spectral radius < radius = {radius:.6g}")
         raise InfeasibleError(
             "Theorem 2's LMI is infeasible for every gamma (even at mu = 1/gamma^2 "
-            f"= 0): no common Lyapunov matrix exists for all |lambda| <= lambda0 = "
-            f"{problem.lambda0:.6g}", status=status,
+            f"= 0): no common Lyapunov matrix{extra} exists for all |lambda| <= "
+            f"lambda0 = {lam0:.6g}", status=status,
             hint="lambda0 close to 1 asks for a gain margin the leader may not allow; "
                  "try eps=None, a larger p_max, method='spectrum' (which uses the "
-                 "actual eigenvalues), a larger h or stronger pinning")
+                 "actual eigenvalues), a larger h or stronger pinning"
+                 + ("" if radius is None else ", or a larger radius"))
 
 
-def _theorem2_sdp(problem, eps, p_max, solver, options):
+def _theorem2_sdp(problem, eps, p_max, solver, options, radius=None, lambda_range=None):
     """The single-SDP route: maximise μ = 1/γ², then certify at that γ."""
-    pp, P, V, e, mu = _theorem2_problem(problem, None, eps, p_max)
+    pp, P, V, e, mu, er = _theorem2_problem(problem, None, eps, p_max, radius=radius,
+                                            lam0=_range_lam0(lambda_range))
     rec = solve(pp, solver, options)
     if not rec.ok or mu.value is None or float(mu.value) <= 0:
         raise InfeasibleError("Theorem 2's gamma-minimising SDP has no usable solution",
                               status=rec.status, hint=HINT)
     gamma = 1.0 / np.sqrt(float(mu.value))
-    Pv, Vv = value(P), value(V)
-    ev = float(e.value) if eps is None else eps
-    F, lmi_margin, norms = certify_theorem2(problem, Pv, Vv, ev, gamma)
-    return Candidate(F, gamma, rec.status + " (single SDP)", norms, lmi_margin, Pv, Vv, ev,
-                     {"solve_seconds": rec.seconds})
+    return _theorem2_candidate(problem, P, V, e, er, eps, gamma,
+                               rec.status + " (single SDP)", rec.seconds, radius,
+                               lambda_range)
 
 
 # -- spectrum design ---------------------------------------------------------------
-def _spectrum_lams(problem, max_modes):
+def _spectrum_lams(problem, max_modes, lambda_range=None):
     from .family import unique_eigenvalues
 
+    if lambda_range is not None:
+        a, b = lambda_range
+        return (np.array([a]), False) if a == b else (np.array([a, b]), True)
     unique, _ = unique_eigenvalues(np.real(problem.eigenvalues), 1e-9)
     if unique.size <= max_modes:
         return unique, False
@@ -152,12 +430,15 @@ def _spectrum_lams(problem, max_modes):
     return np.array([lo, hi]), True
 
 
-def _spectrum_at(problem, gamma, p_max, max_modes, solver, options):
+def _spectrum_problem(problem, gamma, p_max, lams, affine, radius):
+    """PICOS problem of the spectrum design at γ (``inf``: stability only).
+
+    Returns ``(pp, G, W, Ps, Xs)``; Xs is empty without a radius.
+    """
     import picos as pc
 
     alg = lmi.picos_algebra()
     n, my = problem.order, problem.m_y
-    lams, affine = _spectrum_lams(problem, max_modes)
     delta = margin(p_max)
     bound = p_max
     pp = pc.Problem()
@@ -174,17 +455,66 @@ def _spectrum_at(problem, gamma, p_max, max_modes, solver, options):
         pp.add_constraint(Pi << bound * np.eye(n))
     pp.add_constraint(pc.block([[bound * np.eye(n), G], [G.T, bound * np.eye(n)]])
                       >> 0)
+    Xs = []
+    if radius is not None:
+        if affine:
+            X0, X1 = pc.SymmetricVariable("X0", n), pc.SymmetricVariable("X1", n)
+            Xs = [X0 + float(lam) * X1 for lam in lams]
+        else:
+            Xs = [pc.SymmetricVariable(f"X{k}", n) for k in range(lams.size)]
+        for X, lam in zip(Xs, lams):
+            M = lmi.spectrum_radius_lmi(alg, problem, G, W, X, float(lam), radius)
+            pp.add_constraint(M >> delta * np.eye(M.shape[0]))
+            pp.add_constraint(X << bound * np.eye(n))
     pp.set_objective("find")
+    return pp, G, W, Ps, Xs
+
+
+def _spectrum_at(problem, gamma, p_max, max_modes, solver, options, radius=None,
+                 lambda_range=None):
+    lams, affine = _spectrum_lams(problem, max_modes, lambda_range)
+    pp, G, W, Ps, Xs = _spectrum_problem(problem, gamma, p_max, lams, affine, radius)
     rec = solve(pp, solver, options, gamma)
     if not rec.ok:
-        raise InfeasibleError(f"spectrum LMIs have no solution at gamma={gamma:.6g}",
+        raise InfeasibleError(f"spectrum LMIs{_constraint_text(radius, lambda_range)} "
+                              f"have no solution at gamma={gamma:.6g}",
                               status=rec.status, hint=HINT)
     Gv, Wv = value(G), value(W)
     P_list = [np.atleast_2d(np.array(Pi.value, dtype=float)) for Pi in Ps]
-    F, lmi_margin, norms = certify_spectrum(problem, Gv, Wv, P_list, lams, gamma)
-    return Candidate(F, gamma, rec.status, norms, lmi_margin,
-                     details={"G": Gv, "W": Wv, "P_i": P_list, "lambdas": lams,
-                              "affine_in_lambda": affine, "solve_seconds": rec.seconds})
+    details = {"G": Gv, "W": Wv, "P_i": P_list, "lambdas": lams,
+               "affine_in_lambda": affine, "solve_seconds": rec.seconds}
+    if radius is None and lambda_range is None:
+        F, lmi_margin, norms = certify_spectrum(problem, Gv, Wv, P_list, lams, gamma)
+    else:
+        X_list = [np.atleast_2d(np.array(X.value, dtype=float)) for X in Xs]
+        F, lmi_margin, norms, info = certify_spectrum_constrained(
+            problem, Gv, Wv, P_list, lams, gamma, radius=radius,
+            X_list=X_list or None, lambda_range=lambda_range)
+        details.update(info, X_i=X_list, radius=radius, lambda_range=lambda_range)
+    return Candidate(F, gamma, rec.status, norms, lmi_margin, details=details)
+
+
+def _spectrum_stabilisable(problem, p_max, max_modes, solver, options, radius,
+                           lambda_range):
+    """Raise InfeasibleError when the spectrum LMIs (with a radius or a λ range)
+    fail even at γ = ∞: then they fail at every γ (a finite γ only adds the
+    positive term CᵀC/γ² to what the LMI must dominate)."""
+    lams, affine = _spectrum_lams(problem, max_modes, lambda_range)
+    pp, *_ = _spectrum_problem(problem, np.inf, p_max, lams, affine, radius)
+    rec = solve(pp, solver, options, np.inf)
+    if not rec.ok:
+        what = []
+        if radius is not None:
+            what.append(f"every mode's spectral radius < radius = {radius:.6g}")
+        if lambda_range is not None:
+            what.append(f"stability for every lambda in [{lambda_range[0]:.6g}, "
+                        f"{lambda_range[1]:.6g}]")
+        raise InfeasibleError(
+            "the spectrum LMIs are infeasible for every gamma (even at gamma = inf): "
+            "no gain F is found that proves " + " and ".join(what), status=rec.status,
+            hint="a larger radius (the leader's dynamics and the spread of 1 - lambda "
+                 "bound how fast every mode can decay), a narrower lambda_range, or "
+                 "a larger p_max")
 
 
 def _check_common(problem, gamma, eps, method, p_max, rtol):
@@ -206,7 +536,8 @@ def _check_common(problem, gamma, eps, method, p_max, rtol):
 
 def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt", *,
                p_max=DEFAULT_P_MAX, rtol=1e-3, route="bisection", max_modes=50,
-               warm_start=True, time_limit=None, **solver_options):
+               warm_start=True, time_limit=None, radius=None, lambda_range=None,
+               **solver_options):
     """Design the estimator gain F with a certificate.
 
     Parameters
@@ -237,17 +568,36 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     time_limit : float, optional
         Seconds for the γ search; when spent, the best certified γ so far is
         returned (its status says so).
+    radius : float, optional
+        0 < r <= 1: every mode's spectral radius is certified below r (the
+        tracking error decays at least like r^k), by disk LMIs beside the
+        bounded-real ones (module docstring).  None: stability only.
+    lambda_range : (float, float), optional
+        (a, b) with -1 < a <= b < 1 covering ``problem.spectral_interval``:
+        the gain is certified for every undirected graph whose D̆ spectrum
+        lies in [a, b] (same leader, sensing, output and h-scaled weights).
+        With ``method="spectrum"`` it replaces the per-eigenvalue LMIs by the
+        affine-in-λ form at a and b (`max_modes` is then not used).
     **solver_options
         PICOS options for this problem only (e.g. ``rel_prim_fsb_tol=1e-8``).
 
     Returns
     -------
     Design
+        With `radius` or `lambda_range`, ``details`` also holds ``radius``,
+        ``lambda_range``, ``certified_radius`` (the largest mode spectral
+        radius), ``range_grid_max_norm`` (the exact norm curve's maximum on
+        the grid of [a, b]), the disk LMIs' ``X_i`` (spectrum) or
+        ``eps_radius`` (Theorem 2).
 
     Raises
     ------
     ParameterError
-        gamma or eps <= 0, an unknown method, route, solver or option.
+        gamma or eps <= 0, an unknown method, route, solver or option, a
+        radius outside (0, 1], a lambda_range outside (-1, 1), with a > b, or
+        that does not cover the problem's own spectrum.
+    InputTypeError
+        A lambda_range that is not a pair of real numbers.
     NotDetectableError
         (C̃, Â) is not detectable.
     TheoremNotApplicableError
@@ -255,18 +605,27 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     SolverNotInstalledError
         PICOS or the requested solver is missing.
     InfeasibleError
-        No certified solution (carries the solver status and a hint).
+        No certified solution (carries the solver status and a hint); with a
+        radius that the LMIs cannot reach at any γ, at once (module docstring).
 
     References
     ----------
     .. [1] G. Wen and V. Ugrinovskii, CDC 2013, Theorem 2.
     .. [2] de Oliveira, Geromel and Bernussou, Int. J. Control 75(9), 2002.
+    .. [3] Chilali and Gahinet, IEEE Trans. Automatic Control 41(3), 1996.
 
     Examples
     --------
     >>> import hinf_tracking as ht
     >>> d = ht.synthesize(ht.paper_example(), gamma=1.0, eps=0.25)
     >>> d.achieved_gamma < d.gamma == 1.0
+    True
+
+    Every mode's spectral radius below 0.95 (the error decays at least like
+    0.95^k; the unconstrained optimum leaves a mode at 0.9987):
+
+    >>> d = ht.synthesize(ht.paper_example(), gamma=1.0, method="spectrum", radius=0.95)
+    >>> bool(d.spectral_radius < 0.95 and d.achieved_gamma < 1.0)
     True
     """
     gamma, eps, p_max, rtol = _check_common(problem, gamma, eps, method, p_max, rtol)
@@ -277,51 +636,65 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     if not isinstance(warm_start, (bool, np.bool_)):
         raise ParameterError(f"warm_start must be True or False, got {warm_start!r}")
     time_limit = as_positive_float(time_limit, "time_limit", allow_none=True)
+    radius = _check_radius(radius)
+    lambda_range = _check_lambda_range(problem, lambda_range)
+    extra = dict(radius=radius, lambda_range=lambda_range)
+    constrained = radius is not None or lambda_range is not None
     check_solver(solver, solver_options)
     t0 = time.perf_counter()
     if method == "theorem2":
         def at(g):
-            return _theorem2_at(problem, g, eps, p_max, solver, solver_options)
+            return _theorem2_at(problem, g, eps, p_max, solver, solver_options, **extra)
         if gamma is not None:
             cand, solves = at(gamma), 1
         elif route == "sdp":
-            _theorem2_stabilisable(problem, eps, p_max, solver, solver_options)
-            cand, solves = _theorem2_sdp(problem, eps, p_max, solver, solver_options), 1
+            _theorem2_stabilisable(problem, eps, p_max, solver, solver_options, **extra)
+            cand = _theorem2_sdp(problem, eps, p_max, solver, solver_options, **extra)
+            solves = 1
         else:
-            _theorem2_stabilisable(problem, eps, p_max, solver, solver_options)
+            _theorem2_stabilisable(problem, eps, p_max, solver, solver_options, **extra)
             search = bisect_gamma(at, rtol, time_limit=time_limit)
             cand, solves = search.best, search.solves
     else:
         def at(g):
-            return _spectrum_at(problem, g, p_max, max_modes, solver, solver_options)
+            return _spectrum_at(problem, g, p_max, max_modes, solver, solver_options,
+                                **extra)
         if gamma is not None:
             cand, solves = at(gamma), 1
         else:
+            if constrained:
+                _spectrum_stabilisable(problem, p_max, max_modes, solver, solver_options,
+                                       **extra)
             upper = _theorem2_upper(problem, eps, p_max, rtol, solver, solver_options,
-                                    at) if warm_start else None
+                                    at, **extra) if warm_start else None
             search = bisect_gamma(at, rtol, upper=upper, time_limit=time_limit)
             cand, solves = search.best, search.solves
     return design_from(problem, cand, method, p_max=p_max,
                        solve_time=time.perf_counter() - t0, iterations=solves)
 
 
-def _theorem2_upper(problem, eps, p_max, rtol, solver, options, spectrum_at):
+def _theorem2_upper(problem, eps, p_max, rtol, solver, options, spectrum_at, radius=None,
+                    lambda_range=None):
     """The spectrum search's warm start: Theorem 2's optimum (see module docstring).
 
     Theorem 2's optimum is a valid upper end (lmi module docstring), so the
     spectrum design is never worse than Theorem 2.  When Theorem 2 has no
-    solution at all, the spectrum search starts on its own (None).
+    solution at all, the spectrum search starts on its own (None).  With a
+    radius or a λ range, Theorem 2 is solved with the same constraints.
     """
     try:
         t2 = synthesize(problem, None, eps, "theorem2", solver, p_max=p_max, rtol=rtol,
-                        **options)
+                        radius=radius, lambda_range=lambda_range, **options)
     except InfeasibleError:
         return None
     try:
         return spectrum_at(t2.gamma)
     except InfeasibleError:
+        details = {k: t2.details[k] for k in ("radius", "lambda_range", "certified_radius",
+                                              "range_grid_max_norm") if k in t2.details}
         return Candidate(t2.F, t2.gamma, "Theorem 2 solution (spectrum LMI at its gamma "
-                         "not solved numerically)", t2.mode_norms, t2.lmi_margin)
+                         "not solved numerically)", t2.mode_norms, t2.lmi_margin,
+                         details=details)
 
 
 def theorem2_certificate(problem, F, gamma, eps=None, solver="cvxopt", *,
@@ -356,7 +729,7 @@ def theorem2_certificate(problem, F, gamma, eps=None, solver="cvxopt", *,
     F = as_gain(F, problem)
     check_solver(solver, solver_options)
     t0 = time.perf_counter()
-    pp, P, _, e, _ = _theorem2_problem(problem, gamma, eps, p_max, F=F)
+    pp, P, _, e, _, _ = _theorem2_problem(problem, gamma, eps, p_max, F=F)
     rec = solve(pp, solver, solver_options, gamma)
     if not rec.ok:
         raise InfeasibleError(f"no Theorem 2 certificate for this F at gamma={gamma:.6g}",

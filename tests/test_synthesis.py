@@ -8,7 +8,8 @@ import pytest
 from hypothesis import given, settings
 
 import hinf_tracking as ht
-from hinf_tracking.exceptions import (InfeasibleError, NotDetectableError, ParameterError,
+from hinf_tracking.exceptions import (InfeasibleError, InputTypeError, NonFiniteError,
+                                      NotDetectableError, ParameterError,
                                       SolverNotInstalledError, TheoremNotApplicableError)
 
 from conftest import leader_problem, path_adjacency
@@ -226,3 +227,192 @@ def test_paper_printed_gain_has_a_theorem2_certificate(paper, paper_F):
     # Theorem 2 is only sufficient: far below the gain's true norm no P exists
     with pytest.raises(InfeasibleError):
         ht.theorem2_certificate(paper, paper_F, 0.6)
+
+
+# -- decay rate: radius=r ---------------------------------------------------------
+def hand_spectral_radii(prob, F, lams=None):
+    """max |eig| of Â - (1-λ)FC̃, the mode matrices typed out by hand."""
+    lams = np.linalg.eigvalsh(np.asarray(prob.D_breve)) if lams is None else lams
+    return np.array([np.max(np.abs(np.linalg.eigvals(
+        prob.leader_A - (1 - lam) * F @ prob.C_tilde))) for lam in lams])
+
+
+def test_radius_spectrum_design_every_mode_inside_the_disk(paper):
+    r = 0.95
+    d = ht.synthesize(paper, method="spectrum", radius=r, rtol=1e-2, warm_start=False)
+    radii = hand_spectral_radii(paper, d.F)
+    assert np.all(radii <= r)
+    norms = independent_mode_norms(paper, d.F)
+    assert np.max(norms) < d.gamma
+    # the unconstrained optimum is slower than r: the constraint is active
+    free = ht.synthesize(paper, method="spectrum", rtol=1e-2, warm_start=False)
+    assert np.max(hand_spectral_radii(paper, free.F)) > r
+    assert d.gamma >= free.gamma * (1 - 1e-2)
+    # the disk LMIs typed out again, with the returned G, W, X_i
+    G, W = d.details["G"], d.details["W"]
+    for X, lam in zip(d.details["X_i"], d.details["lambdas"]):
+        GA = G @ paper.leader_A - (1 - lam) * W @ paper.C_tilde
+        M = np.block([[G + G.T - X, GA], [GA.T, r**2 * X]])
+        assert np.linalg.eigvalsh(0.5 * (M + M.T))[0] > 0
+    assert d.details["radius"] == r
+    assert d.details["certified_radius"] == pytest.approx(np.max(radii), rel=1e-9)
+
+
+def test_radius_theorem2_design_by_hand(paper):
+    r = 0.97
+    d = ht.synthesize(paper, gamma=1.3, radius=r)
+    check_theorem2_by_hand(paper, d)
+    assert np.all(hand_spectral_radii(paper, d.F) <= r)
+    # the S-procedure disk LMI typed out again: [[-P, X, V], [X', -r²P + ε_r λ0² C̃'C̃, 0],
+    # [V', 0, -ε_r]] ≺ 0 proves ρ < r for EVERY |λ| <= λ0, not only the λ_i
+    P, V, er = d.P, d.V, d.details["eps_radius"]
+    Ct, lam0 = paper.C_tilde, paper.lambda0
+    X = P @ paper.leader_A - V @ Ct
+    M = np.block([[-P, X, V], [X.T, -r**2 * P + er * lam0**2 * Ct.T @ Ct, np.zeros((3, 1))],
+                  [V.T, np.zeros((1, 3)), -er * np.eye(1)]])
+    assert np.linalg.eigvalsh(0.5 * (M + M.T))[-1] < 0
+    grid = np.linspace(-lam0, lam0, 41)
+    assert np.all(hand_spectral_radii(paper, d.F, grid) < r)
+
+
+@pytest.mark.parametrize("method", ["spectrum", "theorem2"])
+def test_tiny_radius_infeasible(paper, method):
+    # 0.05: far below what any LMI-certified gain reaches on the paper's example
+    with pytest.raises(InfeasibleError, match="every gamma"):
+        ht.synthesize(paper, method=method, radius=0.05)
+    with pytest.raises(InfeasibleError):
+        ht.synthesize(paper, gamma=1.0, method=method, radius=0.05)
+
+
+def test_radius_below_unobservable_leader_mode_infeasible():
+    # θ1 (eigenvalue 0.95) feeds no other block: C̃ never sees it, so 0.95 is
+    # an eigenvalue of Â - (1-λ)FC̃ for EVERY F and λ.  The rest is the paper's
+    # leader.
+    Ah = np.zeros((4, 4))
+    Ah[0, 0] = 0.95
+    Ah[1:, 1:] = ht.PAPER_LEADER_A
+    prob = ht.TrackingProblem(Ah, 1, [[0.5]], [[1.5]], ht.PAPER_ADJACENCY, [[1.0]],
+                              0.15 * np.eye(4), h=0.2)
+    F_any = np.random.default_rng(0).standard_normal((4, 1))
+    assert np.all(hand_spectral_radii(prob, F_any) >= 0.95 - 1e-12)
+    with pytest.raises(InfeasibleError, match="spectral radius"):
+        ht.synthesize(prob, method="spectrum", radius=0.93, warm_start=False)
+    d = ht.synthesize(prob, gamma=2.0, method="spectrum", radius=0.97)
+    radii = hand_spectral_radii(prob, d.F)
+    assert np.all(radii <= 0.97) and np.min(radii) >= 0.95 - 1e-9
+
+
+@pytest.mark.parametrize("method", ["theorem2", "spectrum"])
+def test_radius_one_reproduces_unconstrained_gamma(paper, method):
+    kw = dict(method=method, rtol=1e-3, warm_start=False)
+    free = ht.synthesize(paper, **kw)
+    one = ht.synthesize(paper, radius=1.0, **kw)
+    assert one.gamma == pytest.approx(free.gamma, rel=2e-3)
+    assert np.max(independent_mode_norms(paper, one.F)) < one.gamma
+
+
+@pytest.mark.parametrize("radius, exc", [(0.0, ParameterError), (-0.5, ParameterError),
+                                         (1.5, ParameterError), ("0.9", InputTypeError),
+                                         (np.nan, NonFiniteError)])
+def test_bad_radius(paper, radius, exc):
+    with pytest.raises(exc, match="radius"):
+        ht.synthesize(paper, gamma=1.0, radius=radius)
+
+
+# -- robust to the graph: lambda_range=(a, b) ------------------------------------------
+def random_graph(rng, n_followers):
+    """A random undirected follower tree plus extra links, 2-3 followers pinned
+    (so every component is pinned); node 0 is the leader."""
+    N = n_followers + 1
+    A = np.zeros((N, N))
+    for i in range(2, N):
+        j = rng.integers(1, i)
+        A[i, j] = A[j, i] = rng.uniform(0.5, 2.0)
+    for _ in range(rng.integers(0, 3)):
+        i, j = rng.choice(np.arange(1, N), 2, replace=False)
+        A[i, j] = A[j, i] = rng.uniform(0.5, 2.0)
+    pins = rng.choice(np.arange(1, N), rng.integers(2, 4), replace=False)
+    A[pins, 0] = rng.uniform(1.0, 2.0, len(pins))
+    return A
+
+
+def hand_interval(prob):
+    ev = np.linalg.eigvalsh(np.asarray(prob.D_breve))
+    return ev[0], ev[-1]
+
+
+def test_lambda_range_certificate_holds_on_random_graphs():
+    rng = np.random.default_rng(11)
+    probs = [leader_problem(random_graph(rng, int(rng.integers(4, 7)))) for _ in range(8)]
+    spans = np.array([hand_interval(p) for p in probs])
+    a, b = spans[:, 0].min() - 0.02, spans[:, 1].max() + 0.01
+    d = ht.synthesize(probs[0], method="spectrum", lambda_range=(a, b), rtol=1e-2,
+                      warm_start=False)
+    assert d.details["affine_in_lambda"] and d.details["lambda_range"] == (a, b)
+    for prob, (lo, hi) in zip(probs, spans):
+        assert prob.spectral_interval == pytest.approx((lo, hi), abs=1e-12)
+        assert a <= lo and hi <= b
+        norms, _ = ht.ModeFamily(prob, d.F).norms()
+        assert np.max(norms) <= d.gamma
+        assert np.max(independent_mode_norms(prob, d.F)) < d.gamma
+    # the affine LMI at interior λ, with P(λ) interpolated from the two ends
+    G, W = d.details["G"], d.details["W"]
+    Pa, Pb = d.details["P_i"]
+    g = d.gamma
+    for t in np.linspace(0, 1, 7):
+        lam = (1 - t) * a + t * b
+        P = (1 - t) * Pa + t * Pb
+        GA = G @ ht.PAPER_LEADER_A - (1 - lam) * W @ probs[0].C_tilde
+        Bw, C = probs[0].B_hat_w, probs[0].C
+        M = np.block([[G + G.T - P, GA, G @ Bw, np.zeros((3, 3))],
+                      [GA.T, P, np.zeros((3, 1)), C.T / g],
+                      [(G @ Bw).T, np.zeros((1, 3)), np.eye(1), np.zeros((1, 3))],
+                      [np.zeros((3, 3)), C / g, np.zeros((3, 1)), np.eye(3)]])
+        assert np.linalg.eigvalsh(0.5 * (M + M.T))[0] > 0
+
+
+def test_graph_outside_the_range_is_detected(paper):
+    lo, hi = hand_interval(paper)
+    a, b = lo - 0.05, hi + 0.05
+    d = ht.synthesize(paper, gamma=1.0, method="spectrum", lambda_range=(a, b))
+    assert np.max(ht.ModeFamily(paper, d.F).norms()[0]) < 1.0
+    # one follower hears the leader only weakly: λ_max close to 1, outside [a, b]
+    weak = np.array(ht.PAPER_ADJACENCY)
+    weak[1, 0], weak[3, 0] = 0.05, 0.0
+    weak[3, 2] = weak[2, 3] = 0.1            # keep follower 3's component reachable
+    other = leader_problem(weak)
+    assert hand_interval(other)[1] > b
+    assert other.spectral_interval[1] > b
+    with pytest.raises(ParameterError, match="spectral_interval"):
+        ht.synthesize(other, gamma=1.0, method="spectrum", lambda_range=(a, b))
+
+
+def test_lambda_range_theorem2_uses_the_wider_lambda0(paper):
+    a, b = -0.9, 0.88
+    d = ht.synthesize(paper, gamma=2.0, eps=0.25, lambda_range=(a, b))
+    assert d.details["lambda0_used"] == 0.9 > paper.lambda0
+    # (16) typed out with λ0 = 0.9 holds
+    P, V, eps, g = d.P, d.V, d.eps, d.gamma
+    Ah, Ct, Bw, C = paper.leader_A, paper.C_tilde, paper.B_hat_w, paper.C
+    X = P @ Ah - V @ Ct
+    M16 = np.block([
+        [-P, X, P @ Bw, V],
+        [X.T, -P + C.T @ C / g**2 + eps * 0.81 * Ct.T @ Ct, np.zeros((3, 2))],
+        [(P @ Bw).T, np.zeros((1, 3)), -np.eye(1), np.zeros((1, 1))],
+        [V.T, np.zeros((1, 3)), np.zeros((1, 1)), -eps * np.eye(1)]])
+    assert np.linalg.eigvalsh(0.5 * (M16 + M16.T))[-1] < 0
+    fam = ht.ModeFamily(paper, d.F)
+    assert np.max(fam.curve(np.linspace(-0.9, 0.9, 61))[0]) < g
+
+
+@pytest.mark.parametrize("lr, exc, text", [
+    ((0.5,), InputTypeError, "pair"),
+    ("ab", InputTypeError, "pair"),
+    ((-1.0, 0.5), ParameterError, "-1 < a <= b < 1"),
+    ((0.5, 0.2), ParameterError, "-1 < a <= b < 1"),
+    ((-0.2, 0.5), ParameterError, "spectral_interval"),
+    ((np.inf, 0.5), NonFiniteError, "lambda_range"),
+])
+def test_bad_lambda_range(paper, lr, exc, text):
+    with pytest.raises(exc, match=text):
+        ht.synthesize(paper, gamma=1.0, method="spectrum", lambda_range=lr)
