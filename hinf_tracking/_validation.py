@@ -342,8 +342,10 @@ def as_vector(value, name, allow_complex=False, allow_empty=False):
     nothing is flattened), non-numeric input and complex entries when not
     allowed (:class:`InputTypeError`), NaN or inf (:class:`NonFiniteError`).
     """
-    if allow_complex and not isinstance(value, (str, bytes)) and value is not None \
-            and not sp.issparse(value):
+    if allow_complex:
+        if isinstance(value, (str, bytes)) or value is None or sp.issparse(value):
+            raise InputTypeError(f"{name} must be a 1-D numeric array, got "
+                                 f"{type(value).__name__}")
         try:
             arr = np.asarray(value)
         except Exception as exc:

@@ -173,7 +173,8 @@ def _graph(adjacency):
     A float ndarray or CSR matrix is checked in place (every check of
     :func:`as_adjacency`); anything else goes through :func:`as_adjacency`.
     """
-    if (isinstance(adjacency, np.ndarray) and adjacency.dtype == np.float64) or (
+    if (isinstance(adjacency, np.ndarray) and adjacency.dtype == np.float64
+            and adjacency.ndim == 2) or (
             sp.issparse(adjacency) and adjacency.format == "csr"
             and adjacency.dtype == np.float64):
         return _check_adjacency(adjacency)
