@@ -40,7 +40,8 @@ from .exceptions import DimensionError, InputTypeError
 from .modes import decoupled_modes, mode_norms, norm_vs_lambda
 
 __all__ = ["plot_states", "plot_tracking_error", "plot_energy", "plot_mode_sigmas",
-           "plot_mode_bode", "plot_norm_vs_lambda", "nyquist_frequency"]
+           "plot_mode_bode", "plot_norm_vs_lambda", "nyquist_frequency",
+           "plot_tradeoff"]
 
 #: for each axes being drawn by a call here, how many lines it held before
 _FIRST_LINE = weakref.WeakKeyDictionary()
@@ -468,3 +469,82 @@ def plot_norm_vs_lambda(problem, F, num=801, ax=None):
     return _finish(ax, r"eigenvalue $\lambda$ of $\breve D$ (dimensionless)",
                    r"H$_\infty$ norm of the mode (gain)",
                    "Mode norm as a function of λ (gaps: unstable)", 8)
+
+
+def plot_tradeoff(problem, radii, method="spectrum", ax=None, tune=True, *, data=None,
+                  **tradeoff_options):
+    """Decay rate against H∞ performance: certified and achieved γ versus r.
+
+    For each radius r, the gain of ``synthesize(problem, method=method,
+    radius=r)`` (:func:`hinf_tracking.tradeoff.tradeoff`): its certified γ,
+    the exact network norm it achieves and, with ``tune=True``, the exact
+    norm :func:`hinf_tracking.tune` reaches from it with ``radius_max=r``.
+    Radii the LMIs cannot reach are shaded.
+
+    Parameters
+    ----------
+    problem : TrackingProblem
+    radii : sequence of float
+        Radii in (0, 1].
+    method : {"spectrum", "theorem2"}, optional
+    ax : matplotlib.axes.Axes, optional
+        Draw here (default: a new figure).
+    tune : bool, optional
+        Also draw the tuned norm.
+    data : pandas.DataFrame, optional
+        A table already computed by :func:`~hinf_tracking.tradeoff.tradeoff`
+        for these arguments (then nothing is solved; `radii` and `method`
+        are only used for the title).
+    **tradeoff_options
+        Passed to :func:`~hinf_tracking.tradeoff.tradeoff` (``rtol``,
+        ``warm_start``...).
+
+    Returns
+    -------
+    control.ControlPlot
+        Lines: certified γ, achieved γ, then (with tune) tuned γ, each against
+        r (NaN where infeasible).  The table is ``cplt.data`` (a DataFrame).
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import hinf_tracking as ht
+    >>> from hinf_tracking import plots
+    >>> cplt = plots.plot_tradeoff(ht.paper_example(), [0.05, 0.97], tune=False,
+    ...                            rtol=2e-2, warm_start=False)
+    >>> len(cplt.lines[0, 0]), cplt.data["status"].tolist()
+    (2, ['infeasible', 'certified'])
+    """
+    from .tradeoff import tradeoff
+
+    problem = as_problem(problem)
+    tune = as_flag(tune, "tune")
+    ax = as_axes(ax)
+    if data is None:
+        data = tradeoff(problem, radii, method=method, tune=tune, **tradeoff_options)
+    fig, ax = _axes(ax, (7, 4))
+    r = data["r"].to_numpy(float)
+    order = np.argsort(r)
+    r = r[order]
+    ok = (data["status"].to_numpy() == "certified")[order]
+    ax.plot(r, data["certified_gamma"].to_numpy(float)[order], "o-", color="C0",
+            label=r"certified $\gamma$ (LMI)")
+    ax.plot(r, data["achieved_gamma"].to_numpy(float)[order], "s--", color="C1",
+            label=r"achieved $\|T_{\omega e}\|_\infty$ of that gain")
+    if tune and "tuned_gamma" in data:
+        ax.plot(r, data["tuned_gamma"].to_numpy(float)[order], "^:", color="C2",
+                label=r"tuned (exact norm, $\rho \leq r$)")
+    if not ok.all():
+        # from the smallest infeasible radius to the first certified one above
+        # the largest infeasible radius (the LMIs' limit lies in between)
+        bad = r[~ok]
+        above = r[ok & (r > bad.max())]
+        ax.axvspan(bad.min(), above.min() if above.size else bad.max(), color="gray",
+                   alpha=0.2, label="no certified design")
+    cplt = _finish(ax, r"radius $r$: every mode's spectral radius $\leq r$ "
+                       "(decay rate of the tracking error)",
+                   r"H$_\infty$ level $\gamma$ (gain)",
+                   f"Decay rate against H∞ performance ({method})", 8)
+    cplt.data = data
+    return cplt
+
