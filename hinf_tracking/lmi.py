@@ -71,10 +71,10 @@ bound of the *unscaled* mode: the two share only what defines the gain.
       [ Vᵀ            0                       -ε_r I ]
 
   With ``A_λ = Â - (1-λ)FC̃``, ``PA_λ = (PÂ - VC̃) + λVC̃`` and, for every
-  |λ| <= λ0, ``λ(UWᵀ + WUᵀ) ⪯ ε_r⁻¹UUᵀ + ε_r λ0² WWᵀ`` with ``U = [V; 0]``,
+  ``|λ| <= λ0``, ``λ(UWᵀ + WUᵀ) ⪯ ε_r⁻¹UUᵀ + ε_r λ0² WWᵀ`` with ``U = [V; 0]``,
   ``W = [0; C̃ᵀ]``; by Schur's complement on ``-ε_r I`` the LMI gives
   ``[[-P, PA_λ], [*, -r²P]] ≺ 0``, i.e. ``A_λᵀPA_λ - r²P ≺ 0``: ``ρ(A_λ) < r``
-  for every |λ| <= λ0, while (16)-(17) keep certifying γ.  At r = 1 it is
+  for every ``|λ| <= λ0``, while (16)-(17) keep certifying γ.  At r = 1 it is
   implied by (16) (drop the B̂ω row and the μCᵀC term, ε_r = ε).
 
 Theorem 2's λ0 may be given (``lam0``): a design for every graph whose
@@ -198,7 +198,7 @@ def spectrum_lmi(alg, prob, G, W, Pi, lam, gamma):
 
 
 def theorem2_radius_lmi(alg, prob, P, V, eps_r, radius, lam0=None):
-    """Theorem 2's disk LMI (must be ≺ 0): ρ(Â - (1-λ)FC̃) < r for all |λ| <= λ0.
+    """Theorem 2's disk LMI (must be ≺ 0): ρ(Â - (1-λ)FC̃) < r for all ``|λ| <= λ0``.
 
     ``[[-P, PÂ-VC̃, V], [*, -r²P + ε_r λ0² C̃ᵀC̃, 0], [Vᵀ, 0, -ε_r I]]``, with
     F = P⁻¹V and its own multiplier ε_r (proof in the module docstring).

@@ -18,7 +18,9 @@ A_σ (:func:`hinf_tracking.lmi.bounded_real_lmi`, γ-scaled form).  With
 
 i.e. ``‖e‖₂ <= γ‖ω‖₂`` under arbitrary switching.  (With ω = 0 the same V
 decreases along every trajectory: the switched system is also exponentially
-stable.)  The certificate is sufficient only: a failed search proves nothing
+stable.)  This is the common quadratic Lyapunov function of arbitrary
+switching [1]_ with a supply rate.  The certificate is sufficient only: a
+failed search proves nothing
 about the switched system, except when F does not stabilise one of the graphs
 on its own (then staying on that graph is a diverging switching sequence).
 
@@ -47,6 +49,9 @@ Structure of P
   conservative than "full" (it asks for a common P0 across modes too).
 * ``structure="auto"`` (default): "full" up to :data:`FULL_MAX_STATES`
   network states (or on a directed graph), "kron" beyond.
+
+A switched Lyapunov function ``ρᵀP_σρ`` with one P per graph [2]_ would be
+less conservative still under arbitrary switching; it is not implemented.
 
 Numerics as in :mod:`hinf_tracking.synthesis`: ``‖P‖₂ <= p_max``, margin
 ``δ = solvers.margin(p_max)`` in the solver, re-check in numpy at

@@ -44,7 +44,7 @@ meaning for the *unscaled* system (proofs in :mod:`hinf_tracking.lmi`):
 * ``method="spectrum"``: one disk LMI per eigenvalue (or affine in λ at the
   ends, like the bounded-real LMIs), each with its own Lyapunov matrix X_i
   and the common G, W;
-* ``method="theorem2"``: the disk LMI for every |λ| <= λ0 by the same
+* ``method="theorem2"``: the disk LMI for every ``|λ| <= λ0`` by the same
   S-procedure as (16), with Theorem 2's P (F = P⁻¹V forbids a separate
   Lyapunov matrix: the LMI would be bilinear) and its own multiplier ε_r.
 
@@ -64,7 +64,7 @@ bounded-real LMI are affine in λ, so ``method="spectrum"`` imposes the LMI
 with ``P(λ) = P0 + λP1`` (and ``X(λ) = X0 + λX1`` for the radius) at λ = a
 and λ = b only: at any λ = (1-t)a + tb the LMI matrix is the convex
 combination ``(1-t)M(a) + tM(b) ≻ 0``.  ``method="theorem2"`` uses
-λ0 = max(|a|, |b|), which covers [-λ0, λ0] ⊇ [a, b].  The problem's own graph
+``λ0 = max(|a|, |b|)``, which covers [-λ0, λ0] ⊇ [a, b].  The problem's own graph
 must lie in [a, b] (its modes are certified too).  The re-check: the LMIs at
 both ends in numpy (the proof), and the exact norm curve ``g(λ)``
 (``ModeFamily.curve``) on a grid of :data:`RANGE_GRID` points of [a, b] below
@@ -80,14 +80,13 @@ Theorem 2, at the price of Theorem 2's solves.  ``warm_start=False`` skips it.
 With ``radius`` or ``lambda_range`` the warm start is Theorem 2 with the same
 constraints, still a valid upper end: Theorem 2's (P, V) maps to
 ``G = P_i = X_i = P``, ``W = V`` (``P0 = P, P1 = 0`` in the affine form), and
-its disk LMI for all |λ| <= λ0 gives ``r²P - A_λᵀPA_λ ≻ 0``, which is each
+its disk LMI for all ``|λ| <= λ0`` gives ``r²P - A_λᵀPA_λ ≻ 0``, which is each
 spectrum disk LMI after the Schur complement.
 
-References
-----------
-.. [1] G. Wen and V. Ugrinovskii, CDC 2013, Theorem 2.
-.. [2] M. Chilali and P. Gahinet, "H∞ design with pole placement constraints:
-   an LMI approach", IEEE Trans. Automatic Control 41(3), 358-367, 1996.
+The disk LMIs are Chilali and Gahinet's D-stability regions (IEEE Trans.
+Automatic Control 41(3), 1996), written in the slack form of de Oliveira,
+Geromel and Bernussou for the spectrum design (references in
+:func:`synthesize` and :mod:`hinf_tracking.lmi`).
 """
 
 import numbers
@@ -381,7 +380,7 @@ def _theorem2_stabilisable(problem, eps, p_max, solver, options, radius=None,
     """Raise InfeasibleError when Theorem 2 fails even at γ = ∞ (μ = 0).
 
     At μ = 0 the LMI only asks for one Lyapunov matrix for every mode
-    Â - (1-λ)FC̃ with |λ| <= λ0 (and, with a radius, the disk LMI).  When that
+    Â - (1-λ)FC̃ with ``|λ| <= λ0`` (and, with a radius, the disk LMI).  When that
     fails no γ can succeed, and the γ search would only climb to its cap.
     """
     lam0 = _range_lam0(lambda_range)
@@ -548,7 +547,8 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
         minimise γ.
     eps : float, optional
         Theorem 2's ε.  None: ε is a decision variable too.  Ignored by
-        ``method="spectrum"``.
+        ``method="spectrum"``.  (With a `radius`, the disk LMI's own
+        multiplier ε_r is always a decision variable.)
     method : {"theorem2", "spectrum"}
     solver : str, optional
         Any SDP solver PICOS knows and that is installed ("cvxopt" by default).
