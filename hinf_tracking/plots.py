@@ -505,6 +505,15 @@ def plot_tradeoff(problem, radii, method="spectrum", ax=None, tune=True, *, data
         Lines: certified γ, achieved γ, then (with tune) tuned γ, each against
         r (NaN where infeasible).  The table is ``cplt.data`` (a DataFrame).
 
+    Raises
+    ------
+    ParameterError
+        A radius outside (0, 1], an unknown method (from
+        :func:`~hinf_tracking.tradeoff.tradeoff`), before anything is drawn.
+    InputTypeError
+        `problem` not a TrackingProblem, `tune` not a bool, `ax` not an Axes,
+        `data` not a table of :func:`~hinf_tracking.tradeoff.tradeoff`.
+
     Examples
     --------
     >>> import matplotlib; matplotlib.use("Agg")
@@ -522,6 +531,15 @@ def plot_tradeoff(problem, radii, method="spectrum", ax=None, tune=True, *, data
     ax = as_axes(ax)
     if data is None:
         data = tradeoff(problem, radii, method=method, tune=tune, **tradeoff_options)
+    else:
+        from .tradeoff import COLUMNS
+
+        missing = [c for c in COLUMNS if not hasattr(data, "columns") or c not in data.columns]
+        if missing:
+            raise InputTypeError(
+                "data must be a pandas.DataFrame from hinf_tracking.tradeoff.tradeoff "
+                f"(columns {', '.join(COLUMNS)}); got {type(data).__name__}"
+                + (f" without {missing}" if hasattr(data, "columns") else ""))
     fig, ax = _axes(ax, (7, 4))
     r = data["r"].to_numpy(float)
     order = np.argsort(r)

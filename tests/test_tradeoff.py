@@ -100,3 +100,12 @@ def test_plot_tradeoff_draws_the_table(table):
 def test_bad_radii(paper, radii):
     with pytest.raises(ParameterError, match="radi"):
         tradeoff(paper, radii, tune=False)
+
+
+def test_plot_tradeoff_refuses_a_foreign_table(paper):
+    from hinf_tracking.exceptions import InputTypeError
+
+    with pytest.raises(InputTypeError, match="data must be"):
+        plots.plot_tradeoff(paper, [0.9], data=pd.DataFrame({"r": [0.9]}))
+    with pytest.raises(ParameterError, match="radius must be in"):
+        plots.plot_tradeoff(paper, [1.5], tune=False)
