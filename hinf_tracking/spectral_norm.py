@@ -1,0 +1,376 @@
+"""The exact network norm from part of the spectrum of D̆.
+
+By Theorem 1 the network norm is ``max_i g(λ_i)`` with
+``g(λ) = ‖Â - (1-λ)FC̃‖∞``, a function of one real variable.  Only the
+eigenvalues near the places where g comes close to its maximum matter, so
+:func:`network_norm` works on intervals of λ:
+
+1. an enclosure ``[lo, hi]`` of the whole spectrum (all eigenvalues, or the
+   rigorous enclosures of λ_min and λ_max of
+   :class:`~hinf_tracking.spectrum.BreveSpectrum`), and g at λ_min and λ_max:
+   the best value so far, ``best``, is always g at an actual eigenvalue;
+2. branch and bound on ``[lo, hi]``: an interval ``[c - r, c + r]`` is
+   **excluded** when the validated bound of
+   :meth:`ModeFamily.variation_bound <hinf_tracking.family.ModeFamily.variation_bound>`
+   proves ``g < best`` on all of it (``g(c) + r a b / (1 - r d) < best``;
+   it also proves every mode on the interval stable), or when an exact count
+   proves it holds no eigenvalue; otherwise it is split;
+3. intervals that cannot be excluded and hold few eigenvalues become
+   **windows**: their eigenvalues are found (dense: already known; banded or
+   factorised: shift-invert Lanczos checked against Sylvester inertia counts;
+   matvec: Lanczos), g is evaluated at each, ``best`` is updated and the
+   search goes on until every interval is excluded or a window.
+
+The result is **exact** when every window's eigenvalues are proven complete
+(the dense route, or inertia counts): then no eigenvalue of a non-excluded
+interval was missed and the norm is ``max g`` over the eigenvalues found.
+Otherwise (the matvec route of huge expander-like graphs) it is a certified
+**bracket** ``[lower, upper]``: ``lower`` is g at an actual eigenvalue (a
+Ritz value, less the validated variation over its residual bound), and
+``upper`` is the supremum of g (the validated bound) over the windows that may
+still hold eigenvalues.  Windows are refined until the relative width is at
+most ``rtol`` (or the budget is spent); the width is always stated, and a
+bracket is never reported as a single number.
+"""
+
+import dataclasses
+import heapq
+import time
+
+import numpy as np
+
+from ._validation import as_positive_float, as_positive_int
+from .exceptions import NormComputationError, ParameterError
+
+__all__ = ["network_norm", "NetworkNorm", "InexactNormError", "spectrum_route",
+           "KNOWN_BANDED_MAX"]
+
+_LEAF = 16          # intervals with at most this many eigenvalues become windows
+_SAFETY = 1e-9      # relative allowance in every comparison with `best`
+
+
+class InexactNormError(NormComputationError):
+    """Only a certified bracket of the network norm is available (see ``.result``)."""
+
+    def __init__(self, message, result):
+        super().__init__(message)
+        self.result = result
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class NetworkNorm:
+    """How the network norm was obtained, and what is proven.
+
+    Attributes
+    ----------
+    kind : {"exact", "bracket"}
+    lower, upper : float
+        ``lower <= ‖T_ωe‖∞ <= upper``; equal when exact.
+    fpeak : float
+        Peak frequency of the worst mode found (rad per time unit).
+    lam : float
+        The eigenvalue whose mode attains `lower`.
+    method : str
+        Which routes were used (spectrum route, how windows were solved).
+    excluded : tuple of (a, b)
+        Intervals on which g is proven below `lower` (or that hold no eigenvalue).
+    windows : tuple of (a, b, count, complete)
+        Intervals whose eigenvalues were computed; ``count`` is the number
+        found and ``complete`` whether it is proven to be all of them.
+    eigenvalues_used : ndarray
+        The eigenvalues at which g was evaluated.
+    norm_evaluations : int
+        Mode norms computed (AB13DD calls for g and the variation bounds).
+    seconds : float
+    """
+
+    kind: str
+    lower: float
+    upper: float
+    fpeak: float
+    lam: float
+    method: str
+    excluded: tuple
+    windows: tuple
+    eigenvalues_used: np.ndarray
+    norm_evaluations: int
+    seconds: float
+
+    @property
+    def exact(self):
+        """Whether `lower == upper` is proven."""
+        return self.kind == "exact"
+
+    @property
+    def relative_width(self):
+        """``(upper - lower) / lower`` (0 when exact)."""
+        if self.exact or self.upper == self.lower:
+            return 0.0
+        return float((self.upper - self.lower) / self.lower) if self.lower > 0 else np.inf
+
+    @property
+    def value(self):
+        """The norm, only when exact (raises :class:`InexactNormError` otherwise)."""
+        if not self.exact:
+            raise InexactNormError(self._bracket_text(), self)
+        return self.lower
+
+    def _bracket_text(self):
+        return (f"only a certified bracket of the network norm is available: "
+                f"[{self.lower:.10g}, {self.upper:.10g}] (relative width "
+                f"{self.relative_width:.2e}); {self.method}")
+
+    def __repr__(self):
+        if self.exact:
+            head = f"NetworkNorm(exact {self.lower:.10g}"
+        else:
+            head = (f"NetworkNorm(bracket [{self.lower:.10g}, {self.upper:.10g}], "
+                    f"relative width {self.relative_width:.2e}")
+        return (f"{head}, at lambda={self.lam:.12g}, {len(self.eigenvalues_used)} "
+                f"eigenvalues used, {len(self.excluded)} intervals excluded, "
+                f"{len(self.windows)} windows, {self.norm_evaluations} norms, "
+                f"{self.seconds:.3g} s)")
+
+
+class _KnownSpectrum:
+    """Every eigenvalue is known (dense route)."""
+
+    route = "dense"
+    can_count = True
+
+    def __init__(self, eigenvalues):
+        self.ev = np.sort(np.real(np.asarray(eigenvalues)))
+
+    def enclosure(self):
+        return float(self.ev[0]), float(self.ev[-1]), float(self.ev[0]), float(self.ev[-1]), \
+            0.0, 0.0
+
+    def count(self, a, b):
+        return int(np.searchsorted(self.ev, b, "right") - np.searchsorted(self.ev, a, "left"))
+
+    def window(self, a, b):
+        lo, hi = np.searchsorted(self.ev, a, "left"), np.searchsorted(self.ev, b, "right")
+        vals = self.ev[lo:hi]
+        return vals, np.zeros(vals.size), True
+
+
+class _OracleSpectrum:
+    """A :class:`~hinf_tracking.spectrum.BreveSpectrum` (sparse routes)."""
+
+    def __init__(self, spectrum):
+        self.spec = spectrum
+        self.route = spectrum.route
+        self.can_count = bool(spectrum.is_affordable)
+        self._below = {}
+
+    def enclosure(self):
+        lo, hi = self.spec.extremes()
+        gap = self.spec.gap()          # 1 - λ_max to high relative accuracy
+        lam_max = 1.0 - gap.value
+        self.lo, self.hi = float(lo.lo), float(min(hi.hi, 1.0 - gap.lo))
+        # windows that reach an end of the enclosure are padded (no eigenvalue
+        # lies in the pads) so that no window ends at an eigenvalue and its
+        # completeness is provable by counts
+        self.pad_top = 0.5 * gap.lo
+        self.pad_low = 0.5 * max(lo.width, 1e-9 * max(1.0, abs(lo.value)))
+        err_hi = max(gap.hi - gap.value, gap.value - gap.lo)
+        err_lo = max(lo.hi - lo.value, lo.value - lo.lo)
+        return self.lo, self.hi, float(lo.value), float(lam_max), float(err_lo), float(err_hi)
+
+    def count(self, a, b):
+        if not self.can_count:
+            return None
+        return int(self.spec.count_in(a, b))
+
+    def window(self, a, b):
+        a = a - self.pad_low if a <= self.lo else a
+        b = b + self.pad_top if b >= self.hi else b
+        w = self.spec.eigenvalues_in(a, b)
+        return np.asarray(w.values, float), np.asarray(w.errors, float), bool(w.complete)
+
+
+def _source(problem, spectrum):
+    if spectrum is not None:
+        return _OracleSpectrum(spectrum)
+    return _KnownSpectrum(problem.eigenvalues)
+
+
+#: sparse graphs up to this many followers whose D̆ is banded after reverse
+#: Cuthill-McKee take every eigenvalue (LAPACK's banded solver is cheap there)
+KNOWN_BANDED_MAX = 20000
+
+
+def spectrum_route(problem):
+    """The spectrum the network norm walks through: None (every eigenvalue,
+    exact and fast) or the problem's :class:`~hinf_tracking.spectrum.BreveSpectrum`.
+
+    Dense input, graphs whose components are all small, and banded graphs of
+    moderate size take every eigenvalue; other large sparse graphs use the
+    oracle (inertia counts where a factorisation is affordable, matrix-vector
+    products otherwise).
+    """
+    if not problem.is_sparse or problem.n_followers <= 2000:
+        return None
+    spec = problem.spectrum
+    if spec.route == "dense" or (spec.route == "banded"
+                                 and problem.n_followers <= KNOWN_BANDED_MAX):
+        return None
+    return spec
+
+
+def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, progress=None):
+    """The network norm ``max_i g(λ_i)`` by interval exclusion (module docstring).
+
+    Parameters
+    ----------
+    family : ModeFamily
+        The gain and problem (undirected follower graph).
+    spectrum : "auto", BreveSpectrum or None, optional
+        The spectrum oracle for a large sparse D̆.  None: use every eigenvalue
+        of ``problem.eigenvalues`` (the dense route; exact, and the exclusion
+        only saves norm evaluations).  "auto": :func:`spectrum_route`.
+    rtol : float, optional
+        Largest relative width of a bracket (matvec route only).
+    max_intervals : int, optional
+        Budget of intervals examined; when spent, what is proven is returned
+        (a bracket, with its width stated).
+    progress : bool or None, optional
+        A tqdm bar over the intervals (None: on a terminal only).
+
+    Returns
+    -------
+    NetworkNorm
+
+    Raises
+    ------
+    ParameterError
+        `rtol` or `max_intervals` out of range.
+
+    Examples
+    --------
+    >>> import hinf_tracking as ht
+    >>> from hinf_tracking.spectral_norm import network_norm
+    >>> prob = ht.paper_example()
+    >>> fam = ht.ModeFamily(prob, ht.PAPER_PRINTED["F"])
+    >>> res = network_norm(fam)
+    >>> res.kind, bool(abs(res.value - fam.network_norm()[0]) < 1e-12)
+    ('exact', True)
+    """
+    rtol = as_positive_float(rtol, "rtol")
+    max_intervals = as_positive_int(max_intervals, "max_intervals")
+    if progress not in (None, True, False):
+        raise ParameterError(f"progress must be None, True or False, got {progress!r}")
+    t0 = time.perf_counter()
+    evals0 = family.evaluations
+    if isinstance(spectrum, str):
+        if spectrum != "auto":
+            raise ParameterError(f"spectrum must be 'auto', None or a BreveSpectrum, got "
+                                 f"{spectrum!r}")
+        spectrum = spectrum_route(family.problem)
+    src = _source(family.problem, spectrum)
+    lo, hi, lam_lo, lam_hi, err_lo, err_hi = src.enclosure()
+    used = {}                      # eigenvalue -> (g, fpeak)
+
+    def at_eigs(values, errors):
+        """g at computed eigenvalues: (point value, validated lower bound, λ, fpeak)
+        of the best one; `errors` bound the distance to the true eigenvalues."""
+        values = np.asarray(values, float)
+        if values.size == 0:
+            return -np.inf, -np.inf, np.nan, np.nan
+        norms, fpeaks = family.curve(values)
+        lows = norms.copy()
+        for k in np.flatnonzero(np.asarray(errors) > 0):   # not exactly an eigenvalue
+            lows[k] = norms[k] - family.variation_bound(values[k], errors[k])
+            highs.append(norms[k] + family.variation_bound(values[k], errors[k]))
+        for v, n_, f_ in zip(values, norms, fpeaks):
+            used[float(v)] = (float(n_), float(f_))
+        k = int(np.argmax(norms))
+        return float(norms[k]), float(np.max(lows)), float(values[k]), float(fpeaks[k])
+
+    highs = []                     # g + validated variation at inexact eigenvalues
+    best, best_low, best_lam, best_f = at_eigs(np.array([lam_lo, lam_hi]),
+                                               np.array([err_lo, err_hi]))
+
+    def improve(vals, errs):
+        nonlocal best, best_low, best_lam, best_f
+        point, low, lam, fp = at_eigs(vals, errs)
+        best_low = max(best_low, low)
+        if point > best:
+            best, best_lam, best_f = point, lam, fp
+
+    excluded, windows, settled = [], [], []
+    proven_complete = True
+    heap = [(-np.inf, lo, hi)]     # (−(sup bound of g), a, b): most promising first
+    examined = 0
+    bar = None
+    if progress or (progress is None and src.route == "matvec"):
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=None, desc="network norm: intervals", unit="interval",
+                   disable=None if progress is None else False)
+    while heap and best < np.inf:                  # best = inf: an unstable mode
+        if examined >= max_intervals:
+            break
+        _, a, b = heapq.heappop(heap)
+        examined += 1
+        if bar is not None:
+            bar.update()
+        count = src.count(a, b)
+        if count == 0:
+            excluded.append((a, b))
+            continue
+        c, r = 0.5 * (a + b), 0.5 * (b - a)
+        g_c = family.g(c)
+        var = family.variation_bound(c, r)
+        sup = g_c + var                            # validated sup of g on [a, b]
+        if np.isfinite(sup) and sup * (1 + _SAFETY) < best_low:
+            excluded.append((a, b))
+            continue
+        if (count is not None and count <= _LEAF) or b - a <= 1e-14 * max(1.0, abs(c)):
+            vals, errs, complete = src.window(a, b)
+            windows.append((a, b, int(vals.size), bool(complete)))
+            improve(vals, errs)
+            if not complete:
+                proven_complete = False
+                settled.append((a, b, sup))
+            continue
+        if count is None and np.isfinite(var) and var <= 0.25 * rtol * g_c:
+            # no counts (matvec) and splitting cannot sharpen the bound further:
+            # keep it in the bracket, after looking for eigenvalues where g
+            # exceeds what is known
+            proven_complete = False
+            if sup > best_low * (1 + rtol):
+                vals, errs, _ = src.window(a, b)
+                windows.append((a, b, int(vals.size), False))
+                improve(vals, errs)
+            settled.append((a, b, sup))
+            continue
+        heapq.heappush(heap, (-sup if np.isfinite(sup) else -np.inf, a, c))
+        heapq.heappush(heap, (-sup if np.isfinite(sup) else -np.inf, c, b))
+    if bar is not None:
+        bar.close()
+    # what remains unproven: intervals left on the heap, settled intervals and
+    # the eigenvalues known only to within an error
+    exact = best == np.inf or (proven_complete and not heap)
+    if exact:
+        lower = upper = best
+    else:
+        leftover = [family.g(0.5 * (a + b)) + family.variation_bound(0.5 * (a + b),
+                                                                      0.5 * (b - a))
+                    for _, a, b in heap]
+        lower = best_low
+        upper = max([best] + highs + [s_ for _, _, s_ in settled] + leftover)
+    how_windows = "eigenvalues known" if src.route == "dense" else (
+        "shift-invert Lanczos checked by inertia counts" if src.can_count
+        else "Lanczos without counts (matvec only)")
+    method = (f"interval exclusion on [{lo:.12g}, {hi:.12g}] ({src.route} spectrum route, "
+              f"windows: {how_windows})")
+    result = NetworkNorm(
+        kind="exact" if exact else "bracket", lower=lower, upper=upper,
+        fpeak=best_f, lam=best_lam, method=method, excluded=tuple(excluded),
+        windows=tuple(windows), eigenvalues_used=np.array(sorted(used)),
+        norm_evaluations=family.evaluations - evals0, seconds=time.perf_counter() - t0)
+    if not exact and result.relative_width > rtol:
+        method += f"; budget of {max_intervals} intervals spent before rtol={rtol:g}"
+        result = dataclasses.replace(result, method=method)
+    return result

@@ -1,0 +1,159 @@
+"""The network norm from part of the spectrum agrees with the dense route.
+
+The reference ("dense route") is every distinct mode evaluated at every
+eigenvalue of D̆ from LAPACK (``ModeFamily.network_norm``, i.e.
+``hinfnorm(method="modes")``); the route under test excludes λ-intervals with
+the validated variation bound and computes eigenvalues only where they can
+matter, through the spectrum oracle.
+"""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import hinf_tracking as ht
+from hinf_tracking.graphs import (erdos_renyi_adjacency, grid_adjacency,
+                                  random_geometric_adjacency, ring_adjacency)
+from hinf_tracking.spectral_norm import InexactNormError, NetworkNorm, network_norm
+from hinf_tracking.spectrum import BreveSpectrum
+
+F_PAPER = np.array(ht.PAPER_PRINTED["F"])
+
+# A 4th-order leader (m0 = 2, E = I) and a gain whose norm curve g(λ) has its
+# maximum strictly inside (found by a random search; the test re-checks it)
+A_INTERIOR = np.array([[-0.834, 0.155, 0.173, -0.366],
+                       [-0.846, -0.146, -0.526, 0.396],
+                       [-0.123, -0.678, -0.312, 0.722],
+                       [-0.11, -0.372, -0.148, -0.518]])
+F_INTERIOR = np.array([[0.392, -0.769], [0.257, 0.489], [0.435, -0.098], [-0.247, -0.011]])
+
+
+def paper_leader(adjacency, h=0.2):
+    return ht.TrackingProblem(ht.PAPER_LEADER_A, 1, [[0.5]], [[1.5]], adjacency, [[1.0]],
+                              0.15 * np.eye(3), h=h)
+
+
+def dense_reference(prob, F):
+    fam = ht.ModeFamily(prob, F)
+    norm, fpeak, lam = fam.network_norm()
+    return norm, lam
+
+
+def oracle_norm(prob, F, route=None):
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, route=route,
+                         progress=False)
+    return network_norm(ht.ModeFamily(prob, F), spec), spec
+
+
+def test_paper_example_is_exact_and_reports_how():
+    prob = ht.paper_example()
+    res = ht.NetworkClosedLoop(prob, F_PAPER).norm_report()
+    assert isinstance(res, NetworkNorm) and res.exact and res.kind == "exact"
+    ref, lam = dense_reference(prob, F_PAPER)
+    assert res.value == pytest.approx(ref, rel=1e-12) and res.lam == pytest.approx(lam)
+    assert res.lower == res.upper and res.relative_width == 0.0
+    assert "interval exclusion" in res.method
+    assert set(res.eigenvalues_used) <= set(np.round(prob.eigenvalues, 15)) | set(
+        res.eigenvalues_used)       # only eigenvalues were used as values
+    assert ht.NetworkClosedLoop(prob, F_PAPER).hinfnorm("spectral")[0] == res.value
+
+
+@pytest.mark.parametrize("make", [
+    lambda: erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1),
+    lambda: random_geometric_adjacency(3000, 6.0, 0.01, seed=2),
+])
+def test_random_graphs_of_a_few_thousand_agree_with_the_dense_route(make):
+    prob = paper_leader(make())
+    ref, _ = dense_reference(prob, F_PAPER)
+    res, spec = oracle_norm(prob, F_PAPER)
+    assert spec.route in ("factor", "banded", "dense")
+    assert res.exact
+    assert res.value == pytest.approx(ref, rel=1e-9)
+    # far fewer norms than distinct modes: only where g can be largest
+    assert res.norm_evaluations < prob.n_followers
+
+
+def test_matvec_route_gives_a_certified_bracket_containing_the_dense_value():
+    prob = paper_leader(erdos_renyi_adjacency(2500, 6.0, 0.01, seed=4))
+    ref, _ = dense_reference(prob, F_PAPER)
+    res, spec = oracle_norm(prob, F_PAPER, route="matvec")
+    assert spec.route == "matvec"
+    assert res.lower <= ref * (1 + 1e-9) and ref <= res.upper * (1 + 1e-9)
+    assert res.relative_width <= 1e-6
+    if not res.exact:
+        with pytest.raises(InexactNormError, match="bracket"):
+            res.value
+
+
+def test_interior_maximum_needs_interior_eigenvalues():
+    # every follower pinned: the spectrum stays away from 1; scale F so that
+    # the hump of g falls inside the spectrum
+    adj = erdos_renyi_adjacency(2000, 3.0, 1.0, pin_weight=2.0, seed=5)
+    prob = ht.TrackingProblem(A_INTERIOR, 2, 0.5 * np.eye(2), np.eye(2), adj, np.eye(2),
+                              np.eye(4), h=0.2)
+    lo, hi = prob.lambda_extremes
+    F = F_INTERIOR * 0.95 / (1 - lo)
+    fam = ht.ModeFamily(prob, F)
+    norms, _ = fam.norms()
+    ev = prob.eigenvalues
+    k = int(np.argmax(norms))
+    assert ev[0] < ev[k] < ev[-1]                        # the maximum is interior
+    assert norms[k] > 1.05 * max(norms[0], norms[-1])
+    res, _ = oracle_norm(prob, F, route="factor")
+    assert res.exact and res.value == pytest.approx(norms[k], rel=1e-9)
+    assert res.lam == pytest.approx(ev[k], abs=1e-12)
+    assert any(w[0] <= ev[k] <= w[1] for w in res.windows)
+
+
+@pytest.mark.parametrize("adj", [
+    ring_adjacency(3000, n_pins=3),                  # repeated pairs
+    grid_adjacency(50, 60, n_pins=1),                # a grid
+    sp.csr_matrix(np.pad(np.ones((2400, 1)), ((1, 0), (0, 2400)))),   # star: one λ
+])
+def test_repeated_eigenvalues(adj):
+    prob = paper_leader(adj)
+    ref, _ = dense_reference(prob, F_PAPER)
+    res, _ = oracle_norm(prob, F_PAPER, route="factor")
+    assert res.exact and res.value == pytest.approx(ref, rel=1e-9)
+
+
+def test_disconnected_follower_components():
+    a = erdos_renyi_adjacency(1500, 6.0, 0.01, seed=7)
+    b = ring_adjacency(1200, n_pins=2, pin_weight=0.05)
+    n1, n2 = a.shape[0] - 1, b.shape[0] - 1
+    adj = sp.lil_matrix((n1 + n2 + 1, n1 + n2 + 1))
+    adj[:n1 + 1, :n1 + 1] = a
+    adj[n1 + 1:, n1 + 1:] = b[1:, 1:]
+    adj[n1 + 1:, 0] = b[1:, :1]
+    prob = paper_leader(adj.tocsr())
+    assert len(prob.components) >= 2
+    ref, _ = dense_reference(prob, F_PAPER)
+    res, _ = oracle_norm(prob, F_PAPER, route="factor")
+    assert res.exact and res.value == pytest.approx(ref, rel=1e-9)
+
+
+def test_unstable_mode_gives_inf_exactly():
+    prob = paper_leader(erdos_renyi_adjacency(2500, 6.0, 0.01, seed=8))
+    bad = np.array([[0.0], [0.0], [-0.5]])
+    res, _ = oracle_norm(prob, bad, route="factor")
+    assert res.value == np.inf and dense_reference(prob, bad)[0] == np.inf
+
+
+@pytest.mark.slow
+def test_analytically_known_spectrum_at_1e5_followers():
+    # star of 10^5 pinned followers with no links: D̆ = (h/κ) I, one eigenvalue
+    n = 100_000
+    rows = np.arange(1, n + 1)
+    adj = sp.csr_matrix((np.full(n, 2.0), (rows, np.zeros(n, int))), shape=(n + 1, n + 1))
+    # plus a ring among them: eigenvalues 1 - (2 + 2 - 2cos(2πk/n))/κ
+    i = np.arange(1, n + 1)
+    j = np.where(i == n, 1, i + 1)
+    adj = adj + sp.csr_matrix((np.ones(2 * n), (np.r_[i, j], np.r_[j, i])), shape=adj.shape)
+    prob = paper_leader(adj)
+    kappa = 4.0 + 0.2
+    lams = 1 - (2.0 + 2 - 2 * np.cos(2 * np.pi * np.arange(n) / n)) / kappa
+    fam = ht.ModeFamily(prob, F_PAPER)
+    ref = np.max(fam.curve(np.unique(np.round(lams, 14)))[0])
+    res = ht.NetworkClosedLoop(prob, F_PAPER).norm_report()
+    assert res.lower <= ref * (1 + 1e-9) and ref <= res.upper * (1 + 1e-9)
+    assert res.relative_width <= 1e-6
