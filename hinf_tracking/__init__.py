@@ -10,7 +10,8 @@ receives from node j (see :mod:`hinf_tracking.topology`).
 
 __version__ = "0.1.0"
 
-from . import certificates, exceptions, family, topology, tuning
+from . import (bounds, certificates, exceptions, family, graphs, robustness, spectral_norm,
+               spectrum, starts, study, switching, topology, tradeoff, tuning)
 from .exceptions import *  # noqa: F401,F403  (every error class at top level)
 from .examples import PAPER_ADJACENCY, PAPER_LEADER_A, PAPER_PRINTED, paper_example
 from .family import ModeFamily
@@ -22,6 +23,13 @@ from .simulate import Simulation, paper_disturbance, simulate
 from .design import Design
 from .synthesis import synthesize, theorem2_certificate
 from .tuning import tune
+from .bounds import single_mode_lower_bound
+from .robustness import link_failures
+from .spectral_norm import NetworkNorm, network_norm
+from .spectrum import BreveSpectrum
+from .study import run_study
+from .switching import certify_switching
+from .tradeoff import tradeoff
 
 __all__ = [
     "TrackingProblem", "paper_example", "PAPER_PRINTED", "PAPER_ADJACENCY",
@@ -29,4 +37,7 @@ __all__ = [
     "mode_norms", "norm_vs_lambda", "NetworkClosedLoop", "Agreement", "Design",
     "synthesize", "theorem2_certificate", "tune", "Simulation", "paper_disturbance",
     "simulate", "exceptions", "topology", "family", "certificates", "tuning",
+    "single_mode_lower_bound", "link_failures", "NetworkNorm", "network_norm",
+    "BreveSpectrum", "run_study", "certify_switching", "tradeoff", "bounds", "graphs",
+    "robustness", "spectral_norm", "spectrum", "starts", "study", "switching",
 ] + exceptions.__all__
