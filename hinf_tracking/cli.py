@@ -4,6 +4,11 @@
 ``hinf-tracking design SPEC [--out DIR]`` runs the same pipeline on a TOML or
 JSON spec (schema in :mod:`hinf_tracking.spec` and the README).  Both print a
 table, and write PNG figures, ``results.json`` and ``mode_norms.csv`` to DIR.
+A spec's optional ``[constraints]`` (decay radius, λ range) are passed to every
+synthesis; ``[robustness]`` adds ``link_failures.csv`` (the exact norm after
+every k-link failure of the simulated Theorem 2 gain) and ``[study]`` a
+parameter study of :func:`~hinf_tracking.study.random_failure_case` (a parquet
+store and a CSV).
 
 Exit status: 0 on success, 2 for a bad spec or bad arguments (one paragraph,
 no traceback, nothing written), 1 when the design itself fails (for example
@@ -62,7 +67,8 @@ def _table(rows, headers):
 
 def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=3000,
                  disturbance_steps=600, theta0=None, disturbance="paper",
-                 reference_F=None, printed=None, quiet=False, figures=True):
+                 reference_F=None, printed=None, quiet=False, figures=True,
+                 radius=None, lambda_range=None, robustness=None, study=None):
     """Analysis, design, simulation and figures for one problem.
 
     Parameters
@@ -90,6 +96,22 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
         ``eigenvalues``, ``lambda0``, ``V``, ``F``).
     quiet, figures : bool
         No progress messages on stderr; write the PNG figures.
+    radius, lambda_range : float or (float, float), optional
+        Passed to every ``synthesize`` call (see
+        :func:`hinf_tracking.synthesize`); the tuned gain stays at least as
+        fast as its certified start.
+    robustness : dict, optional
+        ``{"k": int, "budget": int or None, "seed": int or None,
+        "include_pinning": bool}``: run
+        :func:`~hinf_tracking.robustness.link_failures` on the Theorem 2
+        gain (the one simulated), print the table and write
+        ``link_failures.csv``.
+    study : dict, optional
+        As :attr:`hinf_tracking.spec.SpecOptions.study`: run
+        :func:`~hinf_tracking.study.run_study` of
+        :func:`~hinf_tracking.study.random_failure_case` over ``cases``,
+        storing the parquet parts in ``out_dir/out`` and the frame in
+        ``out_dir/csv``.
 
     Returns
     -------
@@ -139,9 +161,19 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
                                  f"'V' and 'F'; missing {missing}")
     quiet = as_flag(quiet, "quiet")
     figures = as_flag(figures, "figures")
+    from .synthesis import _check_lambda_range, _check_radius
+
+    radius = _check_radius(radius)
+    lambda_range = _check_lambda_range(problem, lambda_range)
+    robustness = _check_section(robustness, "robustness",
+                                {"k", "budget", "seed", "include_pinning"})
+    study = _check_section(study, "study", {"cases", "scheduler", "n_workers", "out",
+                                            "csv", "gain"})
+    constraints = {"radius": radius, "lambda_range": lambda_range}
 
     os.makedirs(out_dir, exist_ok=True)      # fail early if DIR cannot be created
-    progress = _Progress(quiet, 6 if optimise else 4)
+    progress = _Progress(quiet, 4 + optimise + figures + (robustness is not None)
+                         + (study is not None))
     results = {"problem": repr(problem)}
     lines = []
     say = lines.append
@@ -160,10 +192,13 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
 
     progress("Theorem 2 LMI " + (f"at gamma={_fmt(gamma)}" if gamma else "minimising gamma")
              + (f", eps={_fmt(eps)}" if eps else ", eps optimised"))
-    design = synthesize(problem, gamma=gamma, eps=eps)
+    design = synthesize(problem, gamma=gamma, eps=eps, **constraints)
     results["theorem2"] = design.summary()
     results["theorem2"]["V"] = design.V.ravel().tolist()
-    say("\nTheorem 2 (LMIs (16)-(17))")
+    if radius is not None or lambda_range is not None:
+        results["constraints"] = {"radius": radius, "lambda_range": (
+            None if lambda_range is None else list(lambda_range))}
+    say("\nTheorem 2 (LMIs (16)-(17))" + _constraint_note(radius, lambda_range))
     rows = [["LMI status", design.status, ""],
             ["V", _fmt(design.V), _fmt(printed["V"]) if printed else ""],
             ["F = P^-1 V", _fmt(design.F), _fmt(printed["F"]) if printed else ""],
@@ -177,9 +212,10 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
     designs = [design]
     if optimise:
         progress("optimal designs: theorem2 (bisection), spectrum, tune")
-        runs = [("spectrum optimal", lambda: synthesize(problem, method="spectrum"))]
+        runs = [("spectrum optimal",
+                 lambda: synthesize(problem, method="spectrum", **constraints))]
         if gamma is not None:          # otherwise the first design already is optimal
-            runs.insert(0, ("theorem2 optimal", lambda: synthesize(problem)))
+            runs.insert(0, ("theorem2 optimal", lambda: synthesize(problem, **constraints)))
         for label, fn in runs:
             try:
                 d = fn()
@@ -239,6 +275,14 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
     say(_table(rows, ["quantity", "value"]))
 
     written = []
+    if robustness is not None:
+        progress(f"link failures (k = {robustness['k']}) of the Theorem 2 F")
+        results["link_failures"] = _link_failures(problem, F, robustness, out_dir, say,
+                                                  written)
+    if study is not None:
+        progress(f"study: {len(study['cases'])} random_failure_case runs "
+                 f"({study['scheduler']})")
+        results["study"] = _study(F, study, out_dir, say, written)
     if figures:
         progress("figures")
         cplts = {f"fig{1 + s}_theta{s}.png": plots.plot_states(sim0, s)
@@ -263,6 +307,103 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
     say("\nWrote " + ", ".join(written))
     print("\n".join(lines))
     return results
+
+
+def _check_section(value, name, keys):
+    if value is None:
+        return None
+    from collections.abc import Mapping
+
+    if not isinstance(value, Mapping):
+        raise InputTypeError(f"{name} must be a mapping or None, got {type(value).__name__}")
+    missing = sorted(keys - set(value))
+    if missing:
+        raise ParameterError(f"{name} must have the keys {sorted(keys)}; missing {missing}")
+    return dict(value)
+
+
+def _constraint_note(radius, lambda_range):
+    parts = []
+    if radius is not None:
+        parts.append(f"spectral radius < {_fmt(radius)}")
+    if lambda_range is not None:
+        parts.append(f"lambda in [{_fmt(lambda_range[0])}, {_fmt(lambda_range[1])}]")
+    return f", constrained: {'; '.join(parts)}" if parts else ""
+
+
+def _links_text(links):
+    return ", ".join(f"{'pin' if j == 0 else 'edge'} {i}-{j}" for i, j in links)
+
+
+def _link_failures(problem, F, opts, out_dir, say, written):
+    """link_failures on F: the printed table, link_failures.csv, the results entry."""
+    from .robustness import link_failures
+
+    res = link_failures(problem, F, opts["k"], budget=opts["budget"], seed=opts["seed"],
+                        include_pinning=opts["include_pinning"], progress=False)
+    tab = res.table
+    say(f"\nLink failures of the Theorem 2 F ({res.coverage()}; nominal norm "
+        f"{_fmt(res.nominal_norm, 6)})")
+    rows = []
+    for _, row in tab.iterrows():
+        flag = "DISCONNECTS followers " + ", ".join(map(str, row["unreachable"])) \
+            if row["disconnects"] else ""
+        if tuple(row["links"]) == tuple(res.worst_links):
+            flag = (flag + "  " if flag else "") + "<- worst"
+        rows.append([_links_text(row["links"]), _fmt(row["norm"], 6),
+                     _fmt(row["spectral_radius"], 6), _fmt(row["kappa"]), flag])
+    say(_table(rows, ["failed links", "norm", "spectral radius", "kappa", ""]))
+    say(f"worst link failure: {_links_text(res.worst_links)} -> norm "
+        f"{res.worst_norm:.10g}")
+    if res.n_disconnecting:
+        say(f"{res.n_disconnecting} of {res.n_evaluated} failures disconnect a follower "
+            f"(norm inf); worst that keeps every follower reachable: "
+            + ("none" if res.worst_connected_links is None else
+               f"{_links_text(res.worst_connected_links)} -> norm "
+               f"{res.worst_connected_norm:.10g}"))
+    path = os.path.join(out_dir, "link_failures.csv")
+    csv_tab = tab.copy()
+    csv_tab["links"] = csv_tab["links"].map(_links_text)
+    csv_tab["unreachable"] = csv_tab["unreachable"].map(lambda u: " ".join(map(str, u)))
+    csv_tab.to_csv(path, index=False)
+    written.append(path)
+    return {"k": res.k, "n_evaluated": res.n_evaluated, "n_total": res.n_total,
+            "sampled": res.sampled, "seed": res.seed, "nominal_norm": res.nominal_norm,
+            "worst_links": [list(link) for link in res.worst_links],
+            "worst_norm": res.worst_norm, "n_disconnecting": res.n_disconnecting,
+            "F": np.ravel(F).tolist()}
+
+
+def _study(F, opts, out_dir, say, written):
+    """run_study of random_failure_case: the parquet store, the CSV, a short table."""
+    from functools import partial
+
+    from .study import random_failure_case, run_study
+
+    fn = partial(random_failure_case, F=F) if opts["gain"] == "design" \
+        else random_failure_case
+    store = os.path.join(out_dir, opts["out"])
+    os.makedirs(os.path.dirname(store) or out_dir, exist_ok=True)
+    kwargs = {} if opts["n_workers"] is None else {"n_workers": opts["n_workers"]}
+    df = run_study(fn, opts["cases"], scheduler=opts["scheduler"], out=store,
+                   progress=False, **kwargs)
+    path = os.path.join(out_dir, opts["csv"])
+    df.to_csv(path, index=False)
+    written += [store, path]
+    ok = df["status"] == "ok"
+    say(f"\nStudy: random_failure_case over {len(df)} cases ({opts['scheduler']}, gain "
+        f"{'ours' if opts['gain'] == 'design' else 'the paper F'}): {int(ok.sum())} ok, "
+        f"{int((~ok).sum())} errors")
+    case_cols = [c for c in df.columns if c in
+                 {k for case in opts["cases"] for k in case}]
+    rows = [[*(str(r[c]) for c in case_cols),
+             _fmt(r["nominal_norm"]) if r["status"] == "ok" else "-",
+             _fmt(r["norm"]) if r["status"] == "ok" else "-",
+             str(r["disconnects"]) if r["status"] == "ok" else r["error"].split(" (at")[0]]
+            for _, r in df.iterrows()]
+    say(_table(rows, [*case_cols, "nominal norm", "norm after failures",
+                      "disconnects / error"]))
+    return {"n_cases": int(len(df)), "n_ok": int(ok.sum()), "out": store, "csv": path}
 
 
 def _parser():
@@ -331,7 +472,9 @@ def main(argv=None):
                          optimise=opts.optimise and not args.no_optimise,
                          steps=opts.steps, disturbance_steps=opts.disturbance_steps,
                          theta0=opts.theta0, disturbance=opts.disturbance,
-                         quiet=args.quiet, figures=not args.no_figures)
+                         quiet=args.quiet, figures=not args.no_figures,
+                         radius=opts.radius, lambda_range=opts.lambda_range,
+                         robustness=opts.robustness, study=opts.study)
     except SpecError as exc:
         print(f"hinf-tracking: invalid spec {args.spec!r}: {exc}. Nothing was written.",
               file=sys.stderr)

@@ -36,10 +36,32 @@ Schema (keys in ``[brackets]`` are tables; see ``examples/ring6.toml``)::
     theta0 = [1.0, 1.0, 1.0]        # leader's initial state (default: ones)
     disturbance_steps = 600         # run from rest under the paper's disturbance
     disturbance = "paper"           # "paper" or "none"
+
+    [constraints]                   # optional (see examples/robust.toml)
+    radius = 0.98                   # every mode's spectral radius < r, 0 < r <= 1
+    lambda_range = [-0.5, 0.95]     # certify for every D̆ spectrum in [a, b]
+                                    #   (must cover this graph's own spectrum)
+
+    [robustness]                    # optional: link_failures on the design's F
+    link_failures = 1               # k links failing together (required here)
+    budget = 200                    # k >= 2: sample at most this many combinations
+    seed = 0                        # seed of that sample
+    include_pinning = true          # pinning links may fail too (default true)
+
+    [study]                         # optional: run_study(random_failure_case, ...)
+    cases = [{n_followers = 6, seed = 1}, ...]    # either explicit cases,
+    n_followers = [4, 8]            # or a grid: any case key (graph, n_followers,
+    seeds = [0, 1]                  #   pin_fraction, h, seed/seeds, failures,
+    failures = 1                    #   edge_prob, weight, pin), scalar or list
+    scheduler = "serial"            # "serial", "threads", "processes" or an address
+    n_workers = 2                   # local cluster size ("threads"/"processes")
+    out = "study.parquet"           # parquet store (and study.csv) in --out DIR
+    gain = "paper"                  # "paper": the printed F; "design": ours (3 x 1)
 """
 
 import json
 import numbers
+import os
 import sys
 
 import numpy as np
@@ -184,6 +206,209 @@ def _adjacency(spec):
     return A
 
 
+_SCHEDULERS = ("serial", "threads", "processes")
+
+#: plural spellings accepted for a grid in ``[study]`` -> the case key
+_GRID_ALIASES = {"seeds": "seed", "graphs": "graph", "pin_fractions": "pin_fraction",
+                 "hs": "h", "n_followers": "n_followers"}
+
+
+def _table_or_none(spec, key, allowed):
+    value = _get(spec, key, required=False)
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise SpecError(f"spec key {key!r} must be a table, got {value!r}")
+    unknown = sorted(set(value) - set(allowed))
+    if unknown:
+        raise SpecError(f"spec key {key!r} has unknown key(s) {unknown}; expected some of "
+                        f"{sorted(allowed)}")
+    return value
+
+
+def _constraints(spec, problem):
+    table = _table_or_none(spec, "constraints", ("radius", "lambda_range"))
+    if table is None:
+        return None, None
+    radius = _number(spec, "constraints.radius", required=False)
+    if radius is not None and not (0.0 < radius <= 1.0):
+        raise SpecError(f"spec key 'constraints.radius' must be a number in (0, 1] (a bound "
+                        f"on every mode's spectral radius), got {radius!r}")
+    rng = table.get("lambda_range")
+    if rng is not None:
+        ok = (isinstance(rng, list) and len(rng) == 2
+              and all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in rng))
+        if not ok:
+            raise SpecError(f"spec key 'constraints.lambda_range' must be a pair [a, b] of "
+                            f"numbers, got {rng!r}")
+        a, b = float(rng[0]), float(rng[1])
+        if not (np.isfinite(a) and np.isfinite(b) and -1.0 < a <= b < 1.0):
+            raise SpecError(f"spec key 'constraints.lambda_range' must be [a, b] with "
+                            f"-1 < a <= b < 1, got {rng!r}")
+        if problem is not None:
+            lo, hi = problem.spectral_interval
+            if lo < a - 1e-9 or hi > b + 1e-9:
+                raise SpecError(
+                    f"spec key 'constraints.lambda_range' must cover the graph's own "
+                    f"spectrum [{lo:.6g}, {hi:.6g}] (the eigenvalues of D_breve), "
+                    f"got {rng!r}")
+        rng = (a, b)
+    return radius, rng
+
+
+def _robustness(spec, problem):
+    table = _table_or_none(spec, "robustness",
+                           ("link_failures", "budget", "seed", "include_pinning"))
+    if table is None:
+        return None
+    k = _number(spec, "robustness.link_failures", integer=True)
+    budget = _number(spec, "robustness.budget", required=False, integer=True)
+    seed = _number(spec, "robustness.seed", required=False, integer=True)
+    pins = _get(spec, "robustness.include_pinning", required=False, default=True)
+    if not isinstance(pins, bool):
+        raise SpecError(f"spec key 'robustness.include_pinning' must be true or false, "
+                        f"got {pins!r}")
+    if problem is not None:
+        from .robustness import graph_links
+
+        n_links = len(graph_links(problem.adjacency, include_pinning=pins))
+    else:
+        n_links = None
+    if k < 1 or (n_links is not None and k > n_links):
+        raise SpecError(f"spec key 'robustness.link_failures' must be an integer from 1 to "
+                        f"the number of links{f' ({n_links})' if n_links else ''}, got {k}")
+    if budget is not None and budget < 1:
+        raise SpecError(f"spec key 'robustness.budget' must be a positive integer, "
+                        f"got {budget}")
+    if seed is not None and seed < 0:
+        raise SpecError(f"spec key 'robustness.seed' must be a non-negative integer, "
+                        f"got {seed}")
+    return {"k": k, "budget": budget, "seed": seed, "include_pinning": pins}
+
+
+def _case_value(key, name, value):
+    """Check one value of a random_failure_case key (spec key `name`)."""
+    def bad(expected):
+        raise SpecError(f"spec key {name!r} must be {expected}, got {value!r}")
+
+    is_int = isinstance(value, numbers.Integral) and not isinstance(value, bool)
+    is_num = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    if key == "graph":
+        if value not in ("path", "ring", "complete", "random"):
+            bad("\"path\", \"ring\", \"complete\" or \"random\"")
+    elif key == "n_followers":
+        if not (is_int and value >= 1):
+            bad("a positive integer")
+    elif key in ("seed", "failures"):
+        if not (is_int and value >= 0):
+            bad("a non-negative integer")
+    elif key == "pin_fraction":
+        if not (is_num and 0.0 < value <= 1.0):
+            bad("a number in (0, 1]")
+    elif key == "edge_prob":
+        if not (is_num and 0.0 <= value <= 1.0):
+            bad("a number in [0, 1]")
+    elif not (is_num and np.isfinite(value) and value > 0):    # h, weight, pin
+        bad("a positive number")
+    return value
+
+
+def _study_cases(spec, table):
+    from .study import _FAILURE_CASE_KEYS
+
+    keys = tuple(_FAILURE_CASE_KEYS)
+    grid_keys = sorted(set(table) & (set(keys) | set(_GRID_ALIASES)))
+    if "cases" in table:
+        if grid_keys:
+            raise SpecError(f"spec key 'study' takes either 'cases' (a list of tables) or "
+                            f"grid keys, not both; got 'cases' and {grid_keys}")
+        raw = table["cases"]
+        if not (isinstance(raw, list) and raw and all(isinstance(c, dict) for c in raw)):
+            raise SpecError(f"spec key 'study.cases' must be a non-empty list of tables "
+                            f"(e.g. [{{n_followers = 6, seed = 1}}]), got {raw!r}")
+        cases = []
+        for i, case in enumerate(raw):
+            unknown = sorted(set(case) - set(keys))
+            if unknown:
+                raise SpecError(f"spec key 'study.cases' entry {i} has unknown key(s) "
+                                f"{unknown}; the keys are {list(keys)}")
+            if "n_followers" not in case:
+                raise SpecError(f"spec key 'study.cases' entry {i} needs 'n_followers'")
+            for key, value in case.items():
+                _case_value(key, f"study.cases[{i}].{key}", value)
+            cases.append(dict(case))
+    else:
+        if "n_followers" not in table:
+            raise SpecError("spec key 'study' needs 'cases' (a list of tables) or a grid "
+                            "with 'n_followers' (e.g. n_followers = [4, 8], seeds = [0, 1])")
+        axes = []
+        for spec_key in grid_keys:
+            key = _GRID_ALIASES.get(spec_key, spec_key)
+            if any(_GRID_ALIASES.get(k, k) == key for k in grid_keys if k != spec_key):
+                raise SpecError(f"spec key 'study.{spec_key}' repeats the case key {key!r}")
+            value = table[spec_key]
+            values = value if isinstance(value, list) else [value]
+            if not values:
+                raise SpecError(f"spec key 'study.{spec_key}' must not be an empty list")
+            for v in values:
+                _case_value(key, f"study.{spec_key}", v)
+            axes.append((key, values))
+        import itertools
+
+        cases = [dict(zip([k for k, _ in axes], combo))
+                 for combo in itertools.product(*[v for _, v in axes])]
+    seen = set()
+    for case in cases:
+        frozen = tuple(sorted(case.items()))
+        if frozen in seen:
+            raise SpecError(f"spec key 'study' has a duplicate case {case!r}")
+        seen.add(frozen)
+    return cases
+
+
+def _study(spec, problem):
+    from .study import _FAILURE_CASE_KEYS
+
+    allowed = (("cases", "scheduler", "out", "n_workers", "gain")
+               + tuple(_FAILURE_CASE_KEYS) + tuple(_GRID_ALIASES))
+    table = _table_or_none(spec, "study", allowed)
+    if table is None:
+        return None
+    cases = _study_cases(spec, table)
+    scheduler = table.get("scheduler", "serial")
+    if not isinstance(scheduler, str) or not (
+            scheduler in _SCHEDULERS or ":" in scheduler):
+        raise SpecError(f"spec key 'study.scheduler' must be \"serial\", \"threads\", "
+                        f"\"processes\" or a scheduler address (\"tcp://host:8786\"), "
+                        f"got {scheduler!r}")
+    n_workers = _number(spec, "study.n_workers", required=False, integer=True)
+    if n_workers is not None:
+        if n_workers < 1:
+            raise SpecError(f"spec key 'study.n_workers' must be a positive integer, "
+                            f"got {n_workers}")
+        if scheduler not in ("threads", "processes"):
+            raise SpecError(f"spec key 'study.n_workers' needs scheduler \"threads\" or "
+                            f"\"processes\" (a local cluster started here), got "
+                            f"scheduler {scheduler!r}")
+    out = table.get("out", "study.parquet")
+    if not (isinstance(out, str) and out.strip() and not os.path.isabs(out)
+            and ".." not in out.replace("\\", "/").split("/")):
+        raise SpecError(f"spec key 'study.out' must be a relative path inside the output "
+                        f"directory (e.g. \"study.parquet\"), got {out!r}")
+    gain = table.get("gain", "paper")
+    if gain not in ("paper", "design"):
+        raise SpecError(f"spec key 'study.gain' must be \"paper\" (the paper's printed F) "
+                        f"or \"design\" (the design's F), got {gain!r}")
+    if gain == "design" and problem is not None and (
+            problem.order != 3 or problem.m_y != 1):
+        raise SpecError(f"spec key 'study.gain' = \"design\" needs a gain of shape (3, 1) "
+                        f"(random_failure_case uses the paper's agents); this spec's F "
+                        f"would be ({problem.order}, {problem.m_y})")
+    stem = out[:-len(".parquet")] if out.endswith(".parquet") else out
+    return {"cases": cases, "scheduler": scheduler, "n_workers": n_workers, "out": out,
+            "csv": stem.rstrip("/\\") + ".csv", "gain": gain}
+
+
 class SpecOptions:
     """Design and simulation options of a spec (with defaults).
 
@@ -193,17 +418,33 @@ class SpecOptions:
         The spec, as from :func:`load_spec`.
     order : int
         The leader's order n*m0 (the length of ``simulation.theta0``).
+    problem : TrackingProblem, optional
+        The spec's problem: with it, ``constraints.lambda_range`` is checked
+        to cover its spectrum and ``robustness.link_failures`` against its
+        number of links.
+
+    Attributes
+    ----------
+    radius, lambda_range : float, (float, float) or None
+        ``[constraints]``, passed to ``synthesize`` (None: not given).
+    robustness : dict or None
+        ``[robustness]``: ``k``, ``budget``, ``seed``, ``include_pinning``.
+    study : dict or None
+        ``[study]``: ``cases`` (list of dicts for ``random_failure_case``),
+        ``scheduler``, ``n_workers``, ``out`` and ``csv`` (paths relative to
+        the output directory), ``gain`` ("paper" or "design").
 
     Raises
     ------
     SpecError
-        A wrong type or value under ``[design]`` or ``[simulation]``; the
-        message names the key.
+        A wrong type or value under ``[design]``, ``[simulation]``,
+        ``[constraints]``, ``[robustness]`` or ``[study]``; the message
+        names the key.
     InputTypeError, ParameterError
         `spec` is not a dict, or `order` not a positive integer.
     """
 
-    def __init__(self, spec, order):
+    def __init__(self, spec, order, problem=None):
         if not isinstance(spec, dict):
             raise InputTypeError(f"spec must be a dict, got {type(spec).__name__}")
         order = as_positive_int(order, "order")
@@ -237,6 +478,9 @@ class SpecOptions:
             raise SpecError(f"spec key 'simulation.disturbance' must be \"paper\" or "
                             f"\"none\", got {dist!r}")
         self.disturbance = dist
+        self.radius, self.lambda_range = _constraints(spec, problem)
+        self.robustness = _robustness(spec, problem)
+        self.study = _study(spec, problem)
 
 
 def problem_from_spec(spec):
@@ -279,4 +523,4 @@ def problem_from_spec(spec):
             if "adjacency" in msg or "graph" in msg or "follower" in msg:
                 msg = "spec key 'graph': " + msg
         raise SpecError(msg) from None
-    return problem, SpecOptions(spec, problem.order)
+    return problem, SpecOptions(spec, problem.order, problem)

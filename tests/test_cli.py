@@ -115,3 +115,69 @@ def test_out_is_a_file(tmp_path, capsys):
     assert cli.main(["example", "--out", str(target), "--quiet", "--no-optimise",
                      "--no-figures"]) == 2
     assert "cannot write" in capsys.readouterr().err
+
+
+ROBUST = os.path.join(ROOT, "examples", "robust.toml")
+
+
+def test_robust_example_end_to_end(tmp_path, capsys):
+    """[constraints], [robustness] and [study]: the files, and the printed worst
+    link failure is what link_failures says for the design's F."""
+    import pandas as pd
+
+    from hinf_tracking.robustness import link_failures
+    from hinf_tracking.spec import load_spec, problem_from_spec
+
+    out = tmp_path / "robust"
+    assert cli.main(["design", ROBUST, "--out", str(out), "--quiet", "--no-figures",
+                     "--no-optimise"]) == 0
+    text = capsys.readouterr().out
+    for name in ("results.json", "mode_norms.csv", "link_failures.csv", "study.csv"):
+        assert (out / name).stat().st_size > 0
+    assert list((out / "study.parquet").glob("part-*.parquet"))
+    res = json.loads((out / "results.json").read_text())
+    prob, opts = problem_from_spec(load_spec(ROBUST))
+    # the constraints reached the design
+    assert res["constraints"]["radius"] == opts.radius
+    assert res["theorem2"]["spectral_radius"] < opts.radius
+    F = np.reshape(res["theorem2"]["F"], (prob.order, prob.m_y))
+    np.testing.assert_allclose(res["link_failures"]["F"], F.ravel())
+    # the printed worst case is link_failures' on the same F
+    lf = link_failures(prob, F, opts.robustness["k"], seed=opts.robustness["seed"],
+                       progress=False)
+    worst = cli._links_text(lf.worst_links)
+    line = next(ln for ln in text.splitlines() if ln.startswith("worst link failure:"))
+    assert line.startswith(f"worst link failure: {worst} -> norm ")
+    printed = float(line.rsplit(" ", 1)[1])
+    assert printed == pytest.approx(lf.worst_norm, rel=1e-8) or (
+        np.isinf(printed) and np.isinf(lf.worst_norm))
+    assert "DISCONNECTS" in text and lf.n_disconnecting >= 1   # the pendant edge 5-6
+    line = next(ln for ln in text.splitlines() if "keeps every follower reachable" in ln)
+    assert cli._links_text(lf.worst_connected_links) in line
+    assert float(line.rsplit(" ", 1)[1]) == pytest.approx(lf.worst_connected_norm,
+                                                          rel=1e-8)
+    table = pd.read_csv(out / "link_failures.csv")
+    assert len(table) == lf.n_evaluated
+    np.testing.assert_allclose(table["norm"], lf.table["norm"], rtol=1e-10)
+    # the study: one row per case, all ok, the parquet store and the CSV agree
+    study = pd.read_csv(out / "study.csv")
+    assert len(study) == len(opts.study["cases"]) and (study["status"] == "ok").all()
+    from hinf_tracking.study import load_study
+    stored = load_study(out / "study.parquet")
+    assert sorted(stored["case_id"]) == sorted(study["case_id"])
+    assert "Study: random_failure_case over" in text
+
+
+@pytest.mark.parametrize("section, value, key", [
+    ("constraints", {"radius": 2.0}, "constraints.radius"),
+    ("robustness", {"link_failures": "all"}, "robustness.link_failures"),
+    ("study", {"n_followers": [4], "scheduler": "gpu"}, "study.scheduler"),
+])
+def test_broken_new_sections_exit_2_nothing_written(tmp_path, capsys, section, value,
+                                                    key):
+    path = _spec_with(tmp_path, lambda s: s.__setitem__(section, value))
+    out = tmp_path / "never"
+    assert cli.main(["design", str(path), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert key in err and err.strip().count("\n") == 0 and "Nothing was written" in err
+    assert not out.exists()

@@ -1,5 +1,7 @@
 """Design specs: parsing, defaults and the errors that name the key."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -59,3 +61,97 @@ def test_directed_edges_without_mirroring_are_refused():
 def test_errors_name_the_key(section, value, key):
     with pytest.raises(SpecError, match=key.replace(".", r"\.")):
         problem_from_spec(spec(**{section: value}))
+
+
+# -- [constraints], [robustness], [study] ------------------------------------------
+def test_constraints_robustness_study_sections_parsed():
+    prob, opts = problem_from_spec(spec(
+        constraints={"radius": 0.98, "lambda_range": [-0.9, 0.95]},
+        robustness={"link_failures": 2, "budget": 3, "seed": 7},
+        study={"cases": [{"n_followers": 6, "seed": 1}, {"n_followers": 8, "seed": 2,
+                                                          "graph": "path"}],
+               "scheduler": "threads", "n_workers": 2, "out": "s.parquet"}))
+    assert opts.radius == 0.98 and opts.lambda_range == (-0.9, 0.95)
+    assert opts.robustness == {"k": 2, "budget": 3, "seed": 7, "include_pinning": True}
+    st = opts.study
+    assert st["cases"][1] == {"n_followers": 8, "seed": 2, "graph": "path"}
+    assert (st["scheduler"], st["n_workers"], st["out"], st["csv"], st["gain"]) == \
+        ("threads", 2, "s.parquet", "s.csv", "paper")
+
+
+def test_sections_are_optional_and_default_to_none():
+    _, opts = problem_from_spec(spec())
+    assert opts.radius is None and opts.lambda_range is None
+    assert opts.robustness is None and opts.study is None
+    _, opts = problem_from_spec(spec(constraints={"radius": 1}))
+    assert opts.radius == 1.0 and opts.lambda_range is None
+
+
+def test_study_grid_is_a_product_with_plural_aliases():
+    _, opts = problem_from_spec(spec(study={"n_followers": [4, 8], "seeds": [0, 1, 2],
+                                            "failures": 1, "graph": "ring"}))
+    cases = opts.study["cases"]
+    assert len(cases) == 6
+    assert {(c["n_followers"], c["seed"]) for c in cases} == {
+        (n, s) for n in (4, 8) for s in (0, 1, 2)}
+    assert all(c["failures"] == 1 and c["graph"] == "ring" for c in cases)
+    assert opts.study["scheduler"] == "serial" and opts.study["out"] == "study.parquet"
+    assert opts.study["csv"] == "study.csv"
+
+
+def test_robust_example_parses():
+    import os
+
+    from hinf_tracking.spec import load_spec
+    path = os.path.join(os.path.dirname(os.path.dirname(__file__)), "examples",
+                        "robust.toml")
+    prob, opts = problem_from_spec(load_spec(path))
+    assert opts.radius is not None and opts.lambda_range is not None
+    assert opts.robustness["k"] == 1
+    assert 1 <= len(opts.study["cases"]) <= 8 and opts.study["scheduler"] == "serial"
+
+
+@pytest.mark.parametrize("sections, key", [
+    ({"constraints": {"radius": 1.5}}, "constraints.radius"),
+    ({"constraints": {"radius": 0}}, "constraints.radius"),
+    ({"constraints": {"radius": "fast"}}, "constraints.radius"),
+    ({"constraints": {"lambda_range": [0.5]}}, "constraints.lambda_range"),
+    ({"constraints": {"lambda_range": [0.5, -0.5]}}, "constraints.lambda_range"),
+    ({"constraints": {"lambda_range": [-0.1, 0.1]}}, "constraints.lambda_range"),  # cover
+    ({"constraints": {"rate": 0.9}}, "constraints"),
+    ({"constraints": 0.9}, "constraints"),
+    ({"robustness": {"budget": 3}}, "robustness.link_failures"),
+    ({"robustness": {"link_failures": 0}}, "robustness.link_failures"),
+    ({"robustness": {"link_failures": 99}}, "robustness.link_failures"),
+    ({"robustness": {"link_failures": 1.5}}, "robustness.link_failures"),
+    ({"robustness": {"link_failures": 2, "budget": 0}}, "robustness.budget"),
+    ({"robustness": {"link_failures": 2, "seed": -1}}, "robustness.seed"),
+    ({"robustness": {"link_failures": 1, "include_pinning": 1}},
+     "robustness.include_pinning"),
+    ({"study": {"seeds": [1, 2]}}, "study"),
+    ({"study": {"cases": []}}, "study.cases"),
+    ({"study": {"cases": [{"seed": 1}]}}, "study.cases"),
+    ({"study": {"cases": [{"n_followers": 4, "colour": 1}]}}, "study.cases"),
+    ({"study": {"cases": [{"n_followers": 0}]}}, r"study.cases[0].n_followers"),
+    ({"study": {"cases": [{"n_followers": 4, "pin_fraction": 2.0}]}},
+     r"study.cases[0].pin_fraction"),
+    ({"study": {"cases": [{"n_followers": 4}], "n_followers": [4]}}, "study"),
+    ({"study": {"cases": [{"n_followers": 4}, {"n_followers": 4}]}}, "study"),
+    ({"study": {"n_followers": [4, -1]}}, "study.n_followers"),
+    ({"study": {"n_followers": 4, "graph": "star"}}, "study.graph"),
+    ({"study": {"n_followers": 4, "seeds": [0.5]}}, "study.seeds"),
+    ({"study": {"n_followers": 4, "seeds": [1], "seed": 2}}, "study.seed"),
+    ({"study": {"n_followers": 4, "scheduler": "gpu"}}, "study.scheduler"),
+    ({"study": {"n_followers": 4, "scheduler": "serial", "n_workers": 2}},
+     "study.n_workers"),
+    ({"study": {"n_followers": 4, "scheduler": "threads", "n_workers": 0}},
+     "study.n_workers"),
+    ({"study": {"n_followers": 4, "out": "/tmp/x.parquet"}}, "study.out"),
+    ({"study": {"n_followers": 4, "out": "../x.parquet"}}, "study.out"),
+    ({"study": {"n_followers": 4, "gain": "mine"}}, "study.gain"),
+    ({"study": {"n_followers": 4, "workers": 2}}, "study"),
+])
+def test_new_sections_errors_name_the_key(sections, key):
+    with pytest.raises(SpecError, match=re.escape(f"'{key}")) as info:
+        problem_from_spec(spec(**sections))
+    assert "\n" not in str(info.value)
