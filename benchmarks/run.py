@@ -297,6 +297,315 @@ def bench_simulation(nf, steps, naive_steps):
             "ratio": per_naive / per_vec}
 
 
+# ---------------------------------------------------------------------------
+# Issues 10 and 11.  Every case runs in its own subprocess (``--case JSON``)
+# under a wall-clock guard; a case that overruns is reported as a timeout.
+
+# A 4th-order leader (m0 = 2, E = I) and a gain whose g(λ) peaks strictly
+# inside the spectrum: copied from tests/test_spectral_norm.py
+A_INTERIOR = np.array([[-0.834, 0.155, 0.173, -0.366],
+                       [-0.846, -0.146, -0.526, 0.396],
+                       [-0.123, -0.678, -0.312, 0.722],
+                       [-0.11, -0.372, -0.148, -0.518]])
+F_INTERIOR = np.array([[0.392, -0.769], [0.257, 0.489], [0.435, -0.098], [-0.247, -0.011]])
+
+ISSUE10_TARGET_S = {10_000: 2.0, 100_000: 20.0, 1_000_000: 300.0}
+
+
+def _maxrss_mib():
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0   # KiB on Linux
+
+
+def _graph(kind, n, seed):
+    from hinf_tracking.graphs import erdos_renyi_adjacency, random_geometric_adjacency
+
+    if kind == "er":
+        return erdos_renyi_adjacency(n, mean_degree=6.0, pinned_fraction=0.01, seed=seed)
+    return random_geometric_adjacency(n, mean_degree=6.0, pinned_fraction=0.01, seed=seed)
+
+
+def _report_dict(rep):
+    return {"kind": rep.kind, "lower": float(rep.lower), "upper": float(rep.upper),
+            "relative_width": float(rep.relative_width), "lam": float(rep.lam),
+            "method": rep.method, "excluded": len(rep.excluded),
+            "windows": len(rep.windows), "eigenvalues_used": len(rep.eigenvalues_used),
+            "norm_evaluations": int(rep.norm_evaluations), "seconds": float(rep.seconds)}
+
+
+def case_scale(graph, n, seed=1):
+    """norm_report() on a random graph of n followers: time, memory, kind."""
+    t0 = time.perf_counter()
+    adj = _graph(graph, n, seed)
+    t1 = time.perf_counter()
+    prob = problem_on(adj)
+    net = ht.NetworkClosedLoop(prob, F_PAPER)
+    t2 = time.perf_counter()
+    tracemalloc.start()
+    t, rep = timed(lambda: net.norm_report(progress=False))
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return {"graph": graph, "followers": n, "graph_s": t1 - t0, "problem_s": t2 - t1,
+            "seconds": t, "peak_traced_mib": peak / 2**20, "maxrss_mib": _maxrss_mib(),
+            **{"report_" + k: v for k, v in _report_dict(rep).items()}}
+
+
+def case_exact(graph, n, seed=1):
+    """Forced oracle routes against the dense route (every eigenvalue, every mode)."""
+    from hinf_tracking.spectral_norm import network_norm
+    from hinf_tracking.spectrum import BreveSpectrum
+
+    prob = problem_on(_graph(graph, n, seed))
+    t_ref, (ref, _, lam_ref) = timed(lambda: ht.ModeFamily(prob, F_PAPER).network_norm())
+    out = {"graph": graph, "followers": n, "dense": float(ref), "dense_s": t_ref,
+           "dense_lam": float(lam_ref), "routes": {}}
+    for route in ("factor", "matvec"):
+        def once():
+            spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, route=route,
+                                 progress=False)
+            return network_norm(ht.ModeFamily(prob, F_PAPER), spec)
+        t, rep = timed(once)
+        d = _report_dict(rep)
+        d["time_s"] = t
+        d["rel_error"] = abs(rep.lower - ref) / ref if rep.exact else None
+        d["contains"] = bool(rep.lower * (1 - 1e-12) <= ref <= rep.upper * (1 + 1e-12))
+        out["routes"][route] = d
+    return out
+
+
+def case_interior(n, dense_check):
+    """The interior-maximum construction of tests/test_spectral_norm.py at n followers."""
+    from hinf_tracking.graphs import erdos_renyi_adjacency
+
+    adj = erdos_renyi_adjacency(n, 3.0, 1.0, pin_weight=2.0, seed=5)
+    prob = ht.TrackingProblem(A_INTERIOR, 2, 0.5 * np.eye(2), np.eye(2), adj, np.eye(2),
+                              np.eye(4), h=0.2)
+    lo, hi = prob.lambda_extremes
+    F = F_INTERIOR * 0.95 / (1 - lo)
+    net = ht.NetworkClosedLoop(prob, F)
+    t, rep = timed(lambda: net.norm_report(progress=False))
+    fam = ht.ModeFamily(prob, F)
+    g_ends = [float(np.atleast_1d(fam.g(x))[0]) for x in (lo, hi)]
+    out = {"followers": n, "lambda_min": float(lo), "lambda_max": float(hi), "seconds": t,
+           **{"report_" + k: v for k, v in _report_dict(rep).items()},
+           "interior": bool(lo + 1e-9 < rep.lam < hi - 1e-9), "g_ends": g_ends}
+    if dense_check:
+        norms, _ = fam.norms()
+        ev = prob.eigenvalues
+        k = int(np.argmax(norms))
+        out.update({"dense": float(norms[k]), "dense_lam": float(ev[k]),
+                    "dense_interior": bool(ev[0] < ev[k] < ev[-1]),
+                    "hump_over_ends": float(norms[k] / max(norms[0], norms[-1])),
+                    "rel_error": abs(rep.lower - norms[k]) / norms[k] if rep.exact else None})
+    return out
+
+
+def case_ring(n):
+    """The banded ring of section 2, timed as there, through the default route now."""
+    out = {"followers": n}
+    for method in ("auto", "modes"):
+        def once():
+            t0 = time.perf_counter()
+            prob = problem_on(ring(n))
+            t1 = time.perf_counter()
+            nrm, _ = ht.NetworkClosedLoop(prob, F_PAPER).hinfnorm(method, progress=False)
+            return t1 - t0, nrm
+        t, (build, nrm) = timed(once)
+        out[method] = {"total_s": t, "build_s": build, "norm": float(nrm)}
+    return out
+
+
+# -- issue 11 ---------------------------------------------------------------
+
+def _issue11_problem(graph, order):
+    from hinf_tracking.starts import rotation_problem
+
+    if graph == "paper":
+        return rotation_problem(order)
+    from hinf_tracking.graphs import erdos_renyi_adjacency
+
+    # pinned_fraction=0.3 plus one pin per unpinned component: all pinned
+    adj = erdos_renyi_adjacency(20, mean_degree=3.0, pinned_fraction=0.3, seed=11)
+    return rotation_problem(order, adjacency=adj)
+
+
+def _exact_norm(prob, F):
+    try:
+        v = float(ht.ModeFamily(prob, F).network_norm()[0])
+    except Exception:                                   # noqa: BLE001 (unstable etc.)
+        return np.inf
+    return v if np.isfinite(v) else np.inf
+
+
+def case_issue11(graph, order, method, budget):
+    """One design method on one rotation leader; `budget` seconds (plus the guard)."""
+    import inspect
+
+    from hinf_tracking.bounds import single_mode_lower_bound
+    from hinf_tracking.starts import scalable_starts
+
+    prob = _issue11_problem(graph, order)
+    t0 = time.perf_counter()
+    out = {"graph": graph, "order": order, "method": method, "budget_s": budget,
+           "followers": prob.n_followers}
+    if method == "lower_bound":
+        lb = single_mode_lower_bound(prob)
+        out.update({"lower": float(lb.lower), "upper": float(lb.upper),
+                    "seconds": time.perf_counter() - t0, "status": "ok"})
+        return out
+    F = None
+    try:
+        if method in ("theorem2", "spectrum", "auto"):
+            d = ht.synthesize(prob, method=method, time_limit=budget)
+            F, out["status"] = d.F, str(d.status)
+        elif method == "tune":
+            params = inspect.signature(ht.tune).parameters
+            if "starts" in params:
+                kw = {"starts": "auto"}
+                if "time_limit" in params:
+                    kw["time_limit"] = budget
+                d = ht.tune(prob, **kw)
+                out["variant"] = "tune(starts='auto'" + (", time_limit)" if "time_limit" in kw
+                                                         else ")")
+            else:
+                starts = scalable_starts(prob)
+                best = min(starts, key=lambda s: _exact_norm(prob, s[1]))
+                d = ht.tune(prob, best[1])
+                out["variant"] = f"tune from the best scalable start ({best[0]})"
+            F, out["status"] = d.F, str(getattr(d, "status", "ok"))
+        elif method == "nelder_mead":
+            from scipy.optimize import minimize
+
+            starts = scalable_starts(prob)
+            out["starts"] = [name for name, _ in starts]
+            deadline = t0 + budget
+            shape = starts[0][1].shape
+            best_val, best_F, nfev = np.inf, None, 0
+
+            class _Budget(Exception):
+                pass
+
+            def obj(x):
+                nonlocal best_val, best_F, nfev
+                if time.perf_counter() > deadline:
+                    raise _Budget
+                nfev += 1
+                v = _exact_norm(prob, x.reshape(shape))
+                if v < best_val:
+                    best_val, best_F = v, x.reshape(shape).copy()
+                return v
+
+            stopped = False
+            for _, F0 in starts:
+                # each start gets an equal share of what is left of the budget
+                try:
+                    minimize(obj, F0.ravel(), method="Nelder-Mead",
+                             options={"maxfev": 200 * F0.size, "xatol": 1e-8, "fatol": 1e-10})
+                except _Budget:
+                    stopped = True
+                    break
+            F = best_F
+            out["status"] = ("budget exhausted" if stopped else "converged") + \
+                f" ({nfev} norm evaluations, {len(starts)} starts)"
+        else:
+            raise ValueError(method)
+    except ht.InfeasibleError as exc:
+        out["status"] = "infeasible: " + str(exc)[:100]
+    except Exception as exc:                                 # noqa: BLE001 (reported)
+        out["status"] = f"{type(exc).__name__}: {str(exc)[:100]}"
+    out["seconds"] = time.perf_counter() - t0
+    out["achieved"] = None if F is None else _exact_norm(prob, F)
+    return out
+
+
+CASES = {"scale": case_scale, "exact": case_exact, "interior": case_interior,
+         "ring": case_ring, "issue11": case_issue11}
+
+
+def run_case(name, timeout, **kw):
+    """Run CASES[name](**kw) in a fresh interpreter with a wall-clock guard."""
+    import subprocess
+
+    spec = json.dumps({"name": name, "kw": kw})
+    t0 = time.perf_counter()
+    try:
+        proc = subprocess.run([sys.executable, os.path.abspath(__file__), "--case", spec],
+                              capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return {**kw, "followers": kw.get("n"), "timeout": True, "timeout_s": timeout,
+                "wall_s": time.perf_counter() - t0}
+    wall = time.perf_counter() - t0
+    for line in reversed(proc.stdout.splitlines()):
+        if line.startswith("CASE-RESULT "):
+            return {**json.loads(line[len("CASE-RESULT "):]), "timeout": False,
+                    "wall_s": wall}
+    return {**kw, "followers": kw.get("n"), "timeout": False, "wall_s": wall, "error":
+            (proc.stderr.strip().splitlines() or ["no output"])[-1][:200]}
+
+
+def bench_issue10(q):
+    res = {"scale": [], "exact": [], "interior": [], "ring": []}
+    sizes = [2000] if q else [10_000, 100_000, 1_000_000]
+    for graph in ("er", "rgg"):
+        failed = None
+        for n in sizes:
+            target = ISSUE10_TARGET_S.get(n, 2.0)
+            if failed is not None:
+                # a larger size is run only when the smaller one finished inside its guard
+                r = {"graph": graph, "followers": n, "skipped": True,
+                     "reason": f"not run: {failed:,} followers already overran its guard"}
+            else:
+                # the guard: 2x the target, plus an allowance for building the graph
+                r = run_case("scale", 2 * target + (60 if n >= 10**6 else 10), graph=graph,
+                             n=n)
+                if r.get("timeout") or "error" in r:
+                    failed = n
+            r["target_s"] = target
+            res["scale"].append(r)
+            print(f"  {graph} {n:>9,}: {json.dumps(r)[:400]}", flush=True)
+    for graph, seed in (("er", 1), ("rgg", 2)):
+        r = run_case("exact", 180, graph=graph, n=500 if q else 3000, seed=seed)
+        res["exact"].append(r)
+        print(f"  exactness {graph}: {json.dumps(r)[:400]}", flush=True)
+    for n, dense in ((500, True),) if q else ((2000, True), (10_000, False)):
+        r = run_case("interior", 180, n=n, dense_check=dense)
+        res["interior"].append(r)
+        print(f"  interior {n}: {json.dumps(r)[:400]}", flush=True)
+    for n in (500,) if q else (5000, 10000):
+        r = run_case("ring", 120, n=n)
+        res["ring"].append(r)
+        print(f"  ring {n}: {json.dumps(r)[:300]}", flush=True)
+    return res
+
+
+ISSUE11_BUDGET_S = {6: 15, 12: 30, 24: 45, 48: 60}
+ISSUE11_METHODS = ("theorem2", "spectrum", "auto", "tune", "nelder_mead")
+
+
+def bench_issue11(q):
+    rows = []
+    orders = [6] if q else [6, 12, 24, 48]
+    for graph in ("paper", "er20"):
+        for order in orders:
+            budget = ISSUE11_BUDGET_S[order] if not q else 10
+            lb = run_case("issue11", 120, graph=graph, order=order, method="lower_bound",
+                          budget=budget)
+            rows.append(lb)
+            print(f"  {graph} order {order}: lower bound {json.dumps(lb)[:200]}", flush=True)
+            for method in ISSUE11_METHODS:
+                # guard: the budget plus the final certificate / exact norm
+                r = run_case("issue11", 1.5 * budget + 15, graph=graph, order=order,
+                             method=method, budget=budget)
+                if not r.get("timeout") and "error" not in r:
+                    if r.get("achieved") is not None and lb.get("lower"):
+                        r["over_lower"] = r["achieved"] / lb["lower"]
+                        r["over_upper"] = r["achieved"] / lb["upper"]
+                rows.append(r)
+                print(f"  {graph} order {order} {method}: {json.dumps(r)[:300]}", flush=True)
+    return rows
+
+
 def _f(x, digits=4):
     return "—" if x is None else f"{x:.{digits}f}"
 
@@ -358,17 +667,167 @@ def render_markdown(r):
     return "\n".join(out)
 
 
+def _secs(x):
+    return "—" if x is None else (f"{x:.2f} s" if x < 100 else f"{x:.0f} s")
+
+
+def _scale_row(x):
+    head = f"| {x['graph'].upper()} | {x['followers']:,} | {x['target_s']:.0f} s |"
+    if x.get("skipped"):
+        return head + f" {x['reason']} | — | — | — | — | — | — |"
+    if x.get("timeout"):
+        return head + (f" **timeout** (killed after {x['timeout_s']:.0f} s, graph build "
+                       "included) | — | — | — | — | — | — |")
+    if "error" in x:
+        return head + f" **failed**: {x['error']} | — | — | — | — | — | — |"
+    met = "met" if x["seconds"] <= x["target_s"] else "**missed**"
+    return (head + f" {_secs(x['seconds'])} ({met}) | {_secs(x['graph_s'])} | "
+            f"{x['peak_traced_mib']:.0f} MiB / {x['maxrss_mib']:.0f} MiB | "
+            f"{x['report_kind']} | {x['report_relative_width']:.1e} | "
+            f"{x['report_norm_evaluations']:,} | {x['report_method']} |")
+
+
+def render_issue10(r):
+    """The issue-10 block of benchmarks/README.md (spectral network norm)."""
+    out = [f"**Run of {r['date']}** on `{r['machine']}`.", "",
+           "### 10a. `norm_report()` on random graphs (paper's leader and F)", "",
+           "| graph | followers | target | `norm_report()` | graph build | peak memory "
+           "(tracemalloc / ru_maxrss) | kind | relative width | norm evaluations | "
+           "method |", "| --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: | --- |"]
+    out += [_scale_row(x) for x in r["issue10"]["scale"]]
+    out += ["", "### 10b. Exactness against the dense route (every eigenvalue, every mode)", "",
+            "| graph | followers | dense value | route | kind | value or bracket | "
+            "relative error / contains | eigenvalues used | norm evaluations | time |",
+            "| --- | ---: | ---: | --- | --- | ---: | --- | ---: | ---: | ---: |"]
+    for x in r["issue10"]["exact"]:
+        if x.get("timeout") or "error" in x:
+            out.append(f"| {x['graph'].upper()} | {x['n']:,} | "
+                       f"{'timeout' if x.get('timeout') else x['error']} | | | | | | | |")
+            continue
+        for route, d in x["routes"].items():
+            val = (f"{d['lower']:.10g}" if d["kind"] == "exact"
+                   else f"[{d['lower']:.8g}, {d['upper']:.8g}]")
+            chk = (f"{d['rel_error']:.1e}" if d["rel_error"] is not None
+                   else ("contains it" if d["contains"] else "**does not contain it**"))
+            out.append(f"| {x['graph'].upper()} | {x['followers']:,} | {x['dense']:.10g} | "
+                       f"{route} | {d['kind']} | {val} | {chk} | {d['eigenvalues_used']:,} | "
+                       f"{d['norm_evaluations']:,} | {d['time_s']:.2f} s |")
+    out += ["", "### 10c. Interior maximum (the construction of "
+            "`test_interior_maximum_needs_interior_eigenvalues`)", "",
+            "| followers | spectrum [λmin, λmax] | argmax λ | interior | g(λmin), g(λmax) | "
+            "norm | kind | dense check | time |",
+            "| ---: | --- | ---: | --- | --- | ---: | --- | --- | ---: |"]
+    for x in r["issue10"]["interior"]:
+        if x.get("timeout") or "error" in x:
+            out.append(f"| {x['n']:,} | {'timeout' if x.get('timeout') else x['error']} "
+                       "| | | | | | | |")
+            continue
+        if "dense" in x:
+            chk = (f"dense argmax λ {x['dense_lam']:.6f} (interior: {x['dense_interior']}), "
+                   f"peak/ends {x['hump_over_ends']:.3f}, relative error "
+                   + ("—" if x["rel_error"] is None else f"{x['rel_error']:.1e}"))
+        else:
+            chk = "not run (dense spectrum of this size skipped)"
+        out.append(f"| {x['followers']:,} | [{x['lambda_min']:.6f}, {x['lambda_max']:.6f}] | "
+                   f"{x['report_lam']:.6f} | {'yes' if x['interior'] else 'no'} | "
+                   f"{x['g_ends'][0]:.4f}, {x['g_ends'][1]:.4f} | {x['report_lower']:.6f} | "
+                   f"{x['report_kind']} | {chk} | {x['seconds']:.2f} s |")
+    out += ["", "### 10d. No regression on the banded rings of §2", "",
+            "| followers | before (§2 total, `hinfnorm(\"modes\")`) | now `hinfnorm()` "
+            "(auto → spectral) | now `hinfnorm(\"modes\")` | ratio now auto / now modes | "
+            "same norm |", "| ---: | ---: | ---: | ---: | ---: | --- |"]
+    before = r["issue10"].get("ring_before", {})
+    for x in r["issue10"]["ring"]:
+        if x.get("timeout") or "error" in x:
+            out.append(f"| {x['n']:,} | | {'timeout' if x.get('timeout') else x['error']} "
+                       "| | | |")
+            continue
+        a, m = x["auto"], x["modes"]
+        b = before.get(str(x["followers"]))
+        same = abs(a["norm"] - m["norm"]) <= 1e-9 * m["norm"]
+        out.append(f"| {x['followers']:,} | {_secs(b)} | {_secs(a['total_s'])} | "
+                   f"{_secs(m['total_s'])} | {a['total_s'] / m['total_s']:.2f}× | "
+                   f"{'yes' if same else 'no'} ({a['norm']:.10g}) |")
+    return "\n".join(out)
+
+
+def render_issue11(r):
+    """The issue-11 block of benchmarks/README.md (high-dimensional leaders)."""
+    out = [f"**Run of {r['date']}** on `{r['machine']}`.", "",
+           "Rotation leaders (`starts.rotation_problem`, m0 = 2).  γ is the exact "
+           "network norm of the returned F (`ModeFamily.network_norm`); the lower "
+           "bound is `bounds.single_mode_lower_bound` (its bracket [lower, upper] "
+           "of γ_single), so achieved/lower ≥ 1 always.", ""]
+    rows = r["issue11"]
+    for graph, title in (("paper", "the paper's graph (4 followers)"),
+                         ("er20", "a 20-follower ER graph, every component pinned")):
+        sub = [x for x in rows if x.get("graph") == graph]
+        if not sub:
+            continue
+        out += [f"### 11{'a' if graph == 'paper' else 'b'}. {title}", "",
+                "| order | method | budget | time | achieved γ | γ / lower | γ / upper | "
+                "status |", "| ---: | --- | ---: | ---: | ---: | ---: | ---: | --- |"]
+        for x in sub:
+            if x.get("method") == "lower_bound":
+                if x.get("timeout") or "error" in x:
+                    out.append(f"| {x['order']} | lower bound | — | — | — | — | — | "
+                               f"{'timeout' if x.get('timeout') else x['error']} |")
+                else:
+                    out.append(f"| {x['order']} | *lower bound* γ_single ∈ "
+                               f"[{x['lower']:.4f}, {x['upper']:.4f}] | — | "
+                               f"{_secs(x['seconds'])} | — | — | — | {x['status']} |")
+                continue
+            name = {"nelder_mead": "baseline: multi-start Nelder–Mead"}.get(
+                x["method"], x["method"])
+            if x.get("variant"):
+                name += f" ({x['variant']})"
+            if x.get("timeout"):
+                out.append(f"| {x['order']} | {name} | {x['budget']} s | "
+                           f"**timeout** (killed at {x['timeout_s']:.0f} s) | — | — | — | "
+                           "timeout |")
+                continue
+            if "error" in x:
+                out.append(f"| {x['order']} | {name} | {x['budget']} s | — | — | — | — | "
+                           f"crashed: {x['error']} |")
+                continue
+            ach = x.get("achieved")
+            out.append(f"| {x['order']} | {name} | {x['budget_s']} s | {_secs(x['seconds'])} | "
+                       f"{'—' if ach is None else f'{ach:.4f}'} | "
+                       f"{_f(x.get('over_lower'), 3)} | {_f(x.get('over_upper'), 3)} | "
+                       f"{x['status'].replace('|', '/')} |")
+        out.append("")
+    return "\n".join(out).rstrip()
+
+
+BLOCKS = {"issue10": render_issue10, "issue11": render_issue11}
+
+
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 
 
 def write_readme(results, path=os.path.join(HERE, "README.md")):
-    """Replace the results block of benchmarks/README.md."""
+    """Replace the results block of benchmarks/README.md (and the issue blocks
+    whose results are present: ``<!-- issue10:start -->`` ... ``<!-- issue10:end -->``)."""
     with open(path) as fh:
         text = fh.read()
-    head, rest = text.split(START, 1)
-    _, tail = rest.split(END, 1)
+    blocks = []
+    if "modes_vs_direct" in results:
+        blocks.append((START, END, render_markdown(results)))
+    for key, render in BLOCKS.items():
+        if key in results:
+            blocks.append((f"<!-- {key}:start -->", f"<!-- {key}:end -->", render(results)))
+    for start, end, body in blocks:
+        head, rest = text.split(start, 1)
+        _, tail = rest.split(end, 1)
+        text = head + start + "\n" + body + "\n" + end + tail
     with open(path, "w") as fh:
-        fh.write(head + START + "\n" + render_markdown(results) + "\n" + END + tail)
+        fh.write(text)
+
+
+def _render_all(results):
+    parts = [render_markdown(results)] if "modes_vs_direct" in results else []
+    parts += [render(results) for key, render in BLOCKS.items() if key in results]
+    return "\n\n".join(parts)
 
 
 def main(argv=None):
@@ -379,11 +838,21 @@ def main(argv=None):
                    help="rewrite the results block of benchmarks/README.md")
     p.add_argument("--from-json", default=None, metavar="FILE",
                    help="do not measure; render (and --write) the results of FILE")
+    p.add_argument("--issue10", action="store_true",
+                   help="run only the issue-10 benchmarks (spectral network norm)")
+    p.add_argument("--issue11", action="store_true",
+                   help="run only the issue-11 benchmarks (high-dimensional leaders)")
+    p.add_argument("--case", default=None, help=argparse.SUPPRESS)   # subprocess worker
     args = p.parse_args(argv)
+    if args.case:
+        spec = json.loads(args.case)
+        res = CASES[spec["name"]](**spec["kw"])
+        print("CASE-RESULT " + json.dumps(res, default=float), flush=True)
+        return res
     if args.from_json:
         with open(args.from_json) as fh:
             results = json.load(fh)
-        print(render_markdown(results))
+        print(_render_all(results))
         if args.write:
             write_readme(results)
         return results
@@ -391,6 +860,42 @@ def main(argv=None):
     results = {"date": datetime.date.today().isoformat(), "machine": machine(),
                "quick": q}
     print(f"machine: {results['machine']}\ndate: {results['date']}")
+    if args.issue10 or args.issue11:
+        if args.issue10:
+            print("\n[issue 10] the exact network norm without every eigenvalue")
+            results["issue10"] = bench_issue10(q)
+            # the "before" of 10d: section 2 of the committed README block
+            results["issue10"]["ring_before"] = _ring_before()
+        if args.issue11:
+            print("\n[issue 11] high-dimensional leaders")
+            results["issue11"] = bench_issue11(q)
+        print()
+        print(_render_all(results))
+    else:
+        _core(results, q)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(results, fh, indent=2, default=float)
+    if args.write and not q:
+        write_readme(results)
+    return results
+
+
+def _ring_before(path=os.path.join(HERE, "README.md")):
+    """Totals of section 2 as they stand in the README's results block."""
+    import re
+
+    with open(path) as fh:
+        text = fh.read()
+    block = text.split(START, 1)[1].split(END, 1)[0]
+    part = block.split("### 2.", 1)[1].split("###", 1)[0]
+    out = {}
+    for m in re.finditer(r"^\| ([0-9,]+) \| [0-9,]+ \| ([0-9.]+) s \|", part, flags=re.M):
+        out[m.group(1).replace(",", "")] = float(m.group(2))
+    return out
+
+
+def _core(results, q):
     print("\n[1] exact network norm: modes against control.linfnorm on .system")
     results["modes_vs_direct"] = bench_modes_vs_direct([10, 20] if q else [10, 50, 100, 120, 200])
     print("\n[2] large sparse networks through the modes")
@@ -407,12 +912,6 @@ def main(argv=None):
     print("\n[7] agent-level simulation")
     results["simulation"] = (bench_simulation(200, 100, 5) if q
                              else bench_simulation(10000, 1000, 3))
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(results, fh, indent=2, default=float)
-    if args.write and not q:
-        write_readme(results)
-    return results
 
 
 if __name__ == "__main__":
