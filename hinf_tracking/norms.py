@@ -76,7 +76,7 @@ ControlSystems.jl.
 import numpy as np
 import scipy.linalg as sla
 
-from ._validation import as_dt_value, is_discrete_dt
+from ._validation import as_dt_value, as_stability_tol, as_tol, is_discrete_dt
 from .exceptions import NormComputationError, NotLTIError, ParameterError, SolverNotInstalledError
 
 __all__ = ["hinfnorm", "is_stable", "pole_classes", "STABLE", "BOUNDARY", "UNSTABLE",
@@ -100,15 +100,8 @@ def _ab13dd():
 
 
 def _check_stability_tol(stability_tol):
-    if stability_tol is None:
-        return None
-    if isinstance(stability_tol, bool) or not isinstance(
-            stability_tol, (int, float, np.integer, np.floating)) \
-            or not np.isfinite(stability_tol) or stability_tol < 0:
-        raise ParameterError(
-            "stability_tol must be None (the resolved rule) or a finite number >= 0, "
-            f"got {stability_tol!r}")
-    return float(stability_tol)
+    """None or a finite number >= 0 (see ``_validation.as_stability_tol``)."""
+    return as_stability_tol(stability_tol)
 
 
 def _condition_numbers(X):
@@ -298,12 +291,8 @@ def _as_statespace(sys):
 
 
 def check_tol(tol, name="tol"):
-    """AB13DD's relative accuracy: a number in [0, 1)."""
-    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.integer, np.floating)) \
-            or not 0 <= tol < 1:
-        raise ParameterError(f"{name} must be a number in [0, 1) (AB13DD's relative "
-                             f"accuracy), got {tol!r}")
-    return float(tol)
+    """AB13DD's relative accuracy, a number in [0, 1) (see ``_validation.as_tol``)."""
+    return as_tol(tol, name)
 
 
 def hinfnorm(sys, tol=1e-10, stability_tol=None):
@@ -338,6 +327,8 @@ def hinfnorm(sys, tol=1e-10, stability_tol=None):
     ------
     NotLTIError
         `sys` is not a StateSpace or TransferFunction.
+    InputTypeError
+        `tol` or `stability_tol` is not a number (a str, a bool, None for `tol`).
     ParameterError
         `tol` outside ``[0, 1)`` or a negative `stability_tol`.
     NormComputationError

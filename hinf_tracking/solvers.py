@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .exceptions import ParameterError, SolverNotInstalledError
+from .exceptions import InputTypeError, ParameterError, SolverNotInstalledError
 
 __all__ = ["SolveRecord", "check_solver", "solve", "value", "margin", "CHECK_MARGIN"]
 
@@ -64,23 +64,25 @@ def check_solver(solver, options):
     ------
     SolverNotInstalledError
         PICOS, or the named solver, is not installed.
+    InputTypeError
+        `solver` is not a string.
     ParameterError
-        Not a solver name, an unknown solver, or invalid options.
+        An unknown solver, or invalid options.
     """
     try:
         import picos
     except ImportError as exc:
         raise SolverNotInstalledError(
             "synthesize needs PICOS; install it with 'pip install picos'") from exc
-    if not isinstance(solver, str):
-        raise ParameterError(f"solver must be a solver name string, got {solver!r}")
     from picos.solvers import all_solvers
 
-    known = set(all_solvers())
-    if solver not in known:
-        raise ParameterError(
-            f"solver must be one of PICOS's solvers ({', '.join(sorted(known))}); "
-            f"got {solver!r}")
+    known = ", ".join(sorted(all_solvers()))
+    if not isinstance(solver, str):
+        raise InputTypeError(f"solver must be one of PICOS's solvers ({known}), a string; "
+                             f"got {type(solver).__name__} {solver!r}")
+    if solver not in all_solvers():
+        raise ParameterError(f"solver must be one of PICOS's solvers ({known}); "
+                             f"got {solver!r}")
     if solver not in picos.available_solvers():
         raise SolverNotInstalledError(
             f"solver {solver!r} is known to PICOS but not installed here; installed: "

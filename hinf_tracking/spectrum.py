@@ -881,8 +881,10 @@ class BreveSpectrum:
             bad = float(np.max(np.abs(mat - mat.T)))
         if bad > 1e-12 * scale:
             raise ParameterError(
-                "D_breve must be symmetric (undirected follower graph); got "
-                f"max |D - Dᵀ| = {bad:.3g}")
+                "D_breve must be symmetric (BreveSpectrum needs an undirected follower "
+                "graph: Theorem 1 decouples the network through an orthogonal "
+                "diagonalisation of D̆, which exists only when D̆ is symmetric); got "
+                f"max |D - Dᵀ| = {bad:.3g}: directed follower links")
         return mat
 
     def _labels(self, mat, components):

@@ -36,7 +36,8 @@ References
 import numpy as np
 import scipy.linalg as sla
 
-from ._validation import as_nonneg_int, as_positive_float, as_positive_int
+from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int,
+                          as_problem, as_scalar, as_vector, require_undirected)
 from .exceptions import DimensionError, InfeasibleError, NotDetectableError, ParameterError
 from .family import ModeFamily
 
@@ -55,21 +56,27 @@ def scale_interval(problem):
     >>> bool(0 < s_min < s_max < 2)
     True
     """
-    lo, hi = problem.lambda_extremes
+    lo, hi = as_problem(problem).lambda_extremes
     return 1.0 - float(hi), 1.0 - float(lo)
 
 
 def _require(problem):
-    if not problem.is_undirected:
-        from .exceptions import TheoremNotApplicableError
-
-        raise TheoremNotApplicableError(
-            "the starts are scaled for the real spectrum of a symmetric D̆; this problem "
-            "has directed follower links")
+    """The problem checks of every start: a TrackingProblem, undirected, detectable."""
+    problem = require_undirected(problem, "the starting gains")
     if not problem.is_detectable:
         raise NotDetectableError(
             "(C_tilde, A_hat) must be detectable for any gain to stabilise the modes "
             "(PBH test failed)")
+    return problem
+
+
+def _radius(value, name):
+    """A decay rate in (0, 1] (the same message as synthesize's `radius`)."""
+    r = as_scalar(value, name)
+    if not 0.0 < r <= 1.0:
+        raise ParameterError(f"{name} must be in (0, 1] (a bound on every mode's spectral "
+                             f"radius); got {r!r}")
+    return r
 
 
 def _distinct_lams(problem):
@@ -150,7 +157,7 @@ def dare_start(problem, process_cov=None, noise_cov=None):
     >>> F.shape, bool(ht.ModeFamily(prob, F).spectral_radii().max() < 1)
     ((3, 1), True)
     """
-    _require(problem)
+    problem = _require(problem)
     R = _cov(noise_cov, problem.m_y, "noise_cov")
     qs = (1.0, 1e-2, 1e-4) if process_cov is None else (None,)
     lams = _distinct_lams(problem)
@@ -271,9 +278,10 @@ def low_gain_start(problem, delta=None, *, q=1.0, noise_cov=None, max_iter=500,
     >>> bool(info["delta"] > info["delta0"]), bool(max(info["certificate"]) < 0)
     (True, True)
     """
-    _require(problem)
+    problem = _require(problem)
     q = as_positive_float(q, "q")
     max_iter = as_positive_int(max_iter, "max_iter")
+    return_info = as_flag(return_info, "return_info")
     R = _cov(noise_cov, problem.m_y, "noise_cov")
     A, Ct = problem.leader_A, problem.C_tilde
     s_min, s_max = scale_interval(problem)
@@ -384,10 +392,14 @@ def hinf_filter_start(problem, *, radius=0.98, gamma_factor=1.05,
     """
     from .bounds import hinf_filter_gain, single_mode_lower_bound
 
-    _require(problem)
+    problem = _require(problem)
     gamma_factor = as_positive_float(gamma_factor, "gamma_factor")
     if gamma_factor <= 1.0:
         raise ParameterError(f"gamma_factor must be > 1, got {gamma_factor}")
+    radius = _radius(radius, "radius")
+    if radius_ladder is not None:
+        radius_ladder = [_radius(r, f"radius_ladder[{k}]")
+                         for k, r in enumerate(as_vector(radius_ladder, "radius_ladder"))]
     s_min, s_max = scale_interval(problem)
     cands = _centres(s_min, s_max)
     cands["mean"] = float(np.mean(1.0 - np.real(problem.eigenvalues)))
@@ -456,8 +468,10 @@ def scalable_starts(problem, n_random=0, seed=None):
     >>> [name for name, _ in scalable_starts(ht.paper_example(), n_random=1, seed=0)]
     ['dare', 'low_gain', 'hinf_filter', 'random[0]']
     """
-    _require(problem)
+    problem = _require(problem)
     n_random = as_nonneg_int(n_random, "n_random")
+    if seed is not None:
+        seed = as_nonneg_int(seed, "seed")
     lams = _distinct_lams(problem)
     out = []
     for name, fn in (("dare", dare_start), ("low_gain", low_gain_start),
@@ -529,10 +543,10 @@ def rotation_leader(order, m0=2, freqs=None, coupling=0.1):
         raise DimensionError(f"m0 must be even and divide order; got m0 = {m0}, "
                              f"order = {order}")
     k = order // 2
-    freqs = np.linspace(0.2, 1.2, k) if freqs is None else np.asarray(freqs, float).ravel()
+    freqs = np.linspace(0.2, 1.2, k) if freqs is None else as_vector(freqs, "freqs")
     if freqs.size != k:
         raise DimensionError(f"freqs must have order/2 = {k} entries, got {freqs.size}")
-    coupling = float(coupling)
+    coupling = as_scalar(coupling, "coupling")
     A = np.zeros((order, order))
     for j, w in enumerate(freqs):
         A[2 * j:2 * j + 2, 2 * j:2 * j + 2] = [[np.cos(w), -np.sin(w)],

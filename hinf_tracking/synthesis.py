@@ -95,12 +95,12 @@ import time
 import numpy as np
 
 from . import lmi
-from ._validation import as_choice, as_gain, as_positive_float
+from ._validation import (as_flag, as_gain, as_int_in_range, as_positive_float, as_problem,
+                          as_scalar, as_str_choice, require_undirected)
 from .certificates import HINT, certify_spectrum, certify_theorem2, mode_certificate
 from .design import Candidate, Design, design_from
 from .exceptions import (CertificateError, InfeasibleError, InputTypeError,
-                         NonFiniteError, NotDetectableError, ParameterError,
-                         TheoremNotApplicableError)
+                         NonFiniteError, NotDetectableError, ParameterError)
 from .family import ModeFamily
 from .gamma_search import GAMMA_CAP, bisect_gamma
 from .solvers import CHECK_MARGIN, check_solver, margin, solve, value
@@ -122,11 +122,11 @@ def _check_radius(radius):
     """``radius`` as a float in (0, 1], or None."""
     if radius is None:
         return None
-    r = as_positive_float(radius, "radius")
-    if r > 1.0:
+    r = as_scalar(radius, "radius")
+    if not 0.0 < r <= 1.0:
         raise ParameterError(
             f"radius must be in (0, 1] (a bound on every mode's spectral radius); "
-            f"got {radius!r}")
+            f"got {r!r}")
     return r
 
 
@@ -141,7 +141,7 @@ def _check_lambda_range(problem, lambda_range):
             or len(lambda_range) != 2:
         raise InputTypeError(f"{what}; got {lambda_range!r}")
     for x in lambda_range:
-        if isinstance(x, bool) or not isinstance(x, numbers.Real):
+        if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
             raise InputTypeError(f"{what}; got {lambda_range!r}")
     a, b = (float(x) for x in lambda_range)
     if not (np.isfinite(a) and np.isfinite(b)):
@@ -516,16 +516,19 @@ def _spectrum_stabilisable(problem, p_max, max_modes, solver, options, radius,
                  "a larger p_max")
 
 
-def _check_common(problem, gamma, eps, method, p_max, rtol):
-    as_choice(method, "method", METHODS)
+def _check_common(problem, gamma, eps, method, p_max, rtol, *, what=None):
+    """The checks shared by :func:`synthesize` and :func:`theorem2_certificate`.
+
+    `what` names the caller in the undirected-graph message (default
+    ``synthesize(method=...)``).
+    """
+    problem = as_problem(problem)
+    as_str_choice(method, "method", METHODS)
     gamma = as_positive_float(gamma, "gamma", allow_none=True)
     eps = as_positive_float(eps, "eps", allow_none=True)
     p_max = as_positive_float(p_max, "p_max")
     rtol = as_positive_float(rtol, "rtol")
-    if not problem.is_undirected:
-        raise TheoremNotApplicableError(
-            f"method={method!r} relies on Theorem 1, which needs an undirected "
-            "follower graph (symmetric D̆); this problem has directed follower links")
+    require_undirected(problem, f"synthesize(method={method!r})" if what is None else what)
     if not problem.is_detectable:
         raise NotDetectableError(
             "(C_tilde, A_hat) must be detectable for any gain F to stabilise the "
@@ -593,11 +596,14 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     Raises
     ------
     ParameterError
-        gamma or eps <= 0, an unknown method, route, solver or option, a
-        radius outside (0, 1], a lambda_range outside (-1, 1), with a > b, or
-        that does not cover the problem's own spectrum.
+        gamma or eps <= 0, an unknown method, route, solver or option,
+        ``max_modes < 2``, a radius outside (0, 1], a lambda_range outside
+        (-1, 1), with a > b, or that does not cover the problem's own spectrum.
     InputTypeError
-        A lambda_range that is not a pair of real numbers.
+        `problem` is not a TrackingProblem; `method`, `route` or `solver` is
+        not a string; `max_modes` is not an integer, `warm_start` not a bool;
+        a `radius` that is not a real number or a `lambda_range` that is not
+        a pair of real numbers.
     NotDetectableError
         (C̃, Â) is not detectable.
     TheoremNotApplicableError
@@ -629,12 +635,9 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     True
     """
     gamma, eps, p_max, rtol = _check_common(problem, gamma, eps, method, p_max, rtol)
-    as_choice(route, "route", ("bisection", "sdp"))
-    if isinstance(max_modes, bool) or not isinstance(max_modes, (int, np.integer)) \
-            or max_modes < 2:
-        raise ParameterError(f"max_modes must be an integer >= 2, got {max_modes!r}")
-    if not isinstance(warm_start, (bool, np.bool_)):
-        raise ParameterError(f"warm_start must be True or False, got {warm_start!r}")
+    as_str_choice(route, "route", ("bisection", "sdp"))
+    max_modes = as_int_in_range(max_modes, "max_modes", 2, np.inf)
+    warm_start = as_flag(warm_start, "warm_start")
     time_limit = as_positive_float(time_limit, "time_limit", allow_none=True)
     radius = _check_radius(radius)
     lambda_range = _check_lambda_range(problem, lambda_range)
@@ -723,7 +726,8 @@ def theorem2_certificate(problem, F, gamma, eps=None, solver="cvxopt", *,
     >>> d.gamma
     1.0
     """
-    gamma, eps, p_max, _ = _check_common(problem, gamma, eps, "theorem2", p_max, 1e-3)
+    gamma, eps, p_max, _ = _check_common(problem, gamma, eps, "theorem2", p_max, 1e-3,
+                                         what="theorem2_certificate")
     if gamma is None:
         raise ParameterError("gamma must be given to certify a gain")
     F = as_gain(F, problem)

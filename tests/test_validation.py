@@ -22,11 +22,13 @@ import scipy.sparse as sp  # noqa: E402
 
 import hinf_tracking as ht  # noqa: E402
 from hinf_tracking import _validation as v  # noqa: E402
-from hinf_tracking import certificates, cli, plots, spec, topology  # noqa: E402
+from hinf_tracking import (bounds, certificates, cli, plots, robustness,  # noqa: E402
+                           spec, spectral_norm, starts, study, switching, topology)
 from hinf_tracking.exceptions import (DimensionError, GraphError, HinfTrackingError,  # noqa: E402
                                       InputTypeError, NonFiniteError, ParameterError,
                                       SpecError, TheoremNotApplicableError)
 from hinf_tracking.family import ModeFamily, unique_eigenvalues  # noqa: E402
+from hinf_tracking.spectrum import BreveSpectrum  # noqa: E402
 
 PROB = ht.paper_example()
 F = np.array(ht.PAPER_PRINTED["F"])
@@ -44,6 +46,15 @@ SYS = ct.ss(0.5, 1, 1, 0, True)
 NAN_F = np.array([[0.0], [np.nan], [1.0]])
 P3 = np.eye(3)
 V3 = np.ones((3, 1))
+_PATH3 = np.zeros((4, 4))
+_PATH3[1, 0] = 1.0
+_PATH3[1, 2] = _PATH3[2, 1] = _PATH3[2, 3] = _PATH3[3, 2] = 1.0   # 3 followers, not 4
+FOUR = ht.TrackingProblem(ht.PAPER_LEADER_A, 1, [[0.5]], [[1.5]], _PATH3, [[1.0]],
+                          0.15 * np.eye(3), h=0.2)
+
+
+def _study_fn(case):
+    return {"x": 1.0}
 
 
 def _fig_axes():
@@ -483,7 +494,7 @@ ROWS = [
     ("synthesize route unknown", lambda: ht.synthesize(PROB, route="x"), ParameterError,
      "route must be one of"),
     ("synthesize max_modes=1", lambda: ht.synthesize(PROB, method="spectrum", max_modes=1),
-     ParameterError, "max_modes must be an integer >= 2"),
+     ParameterError, "max_modes must be an integer in 2..inf, got 1"),
     ("synthesize p_max<0", lambda: ht.synthesize(PROB, p_max=-1.0), ParameterError,
      "p_max must be > 0"),
     ("synthesize rtol=0", lambda: ht.synthesize(PROB, rtol=0.0), ParameterError,
@@ -504,6 +515,12 @@ ROWS = [
      ParameterError, "radius_max must be in (0, 1]"),
     ("tune on a directed graph", lambda: ht.tune(DIRECTED, F), TheoremNotApplicableError,
      "undirected follower graph"),
+    ("tune problem=None", lambda: ht.tune(None), InputTypeError,
+     "problem must be a hinf_tracking.TrackingProblem"),
+    ("tune radius_max='x'", lambda: ht.tune(PROB, F, radius_max="x", maxiter=1),
+     InputTypeError, "radius_max must be"),
+    ("tune polish=1", lambda: ht.tune(PROB, F, polish=1, maxiter=1), InputTypeError,
+     "polish must be True or False"),
     ("simulate problem=None", lambda: ht.simulate(None, F, 5, np.ones(3)), InputTypeError,
      "problem must be a hinf_tracking.TrackingProblem"),
     ("simulate steps=1.5", lambda: ht.simulate(PROB, F, 1.5, np.ones(3)), InputTypeError,
@@ -519,6 +536,246 @@ ROWS = [
     ("simulate disturbance shape",
      lambda: ht.simulate(PROB, F, 5, np.ones(3), disturbance=np.ones((3, 3))),
      DimensionError, "disturbance must have shape"),
+    # -- synthesis, solvers, norms: the checks that were missing -------------------------
+    ("synthesize problem=None", lambda: ht.synthesize(None), InputTypeError,
+     "problem must be a hinf_tracking.TrackingProblem, got NoneType"),
+    ("theorem2_certificate problem=None", lambda: ht.theorem2_certificate(None, F, 1.0),
+     InputTypeError, "problem must be a hinf_tracking.TrackingProblem"),
+    ("theorem2_certificate F shape",
+     lambda: ht.theorem2_certificate(PROB, np.ones((2, 2)), 1.0), DimensionError,
+     "F must have shape (3, 1), got (2, 2)"),
+    ("theorem2_certificate gamma=None", lambda: ht.theorem2_certificate(PROB, F, None),
+     ParameterError, "gamma must be given to certify a gain"),
+    ("theorem2_certificate on a directed graph",
+     lambda: ht.theorem2_certificate(DIRECTED, F, 1.0), TheoremNotApplicableError,
+     "theorem2_certificate needs an undirected follower graph: Theorem 1 decouples"),
+    ("synthesize on a directed graph", lambda: ht.synthesize(DIRECTED, gamma=1.0),
+     TheoremNotApplicableError,
+     "synthesize(method='theorem2') needs an undirected follower graph: Theorem 1"),
+    ("synthesize method=1", lambda: ht.synthesize(PROB, method=1), InputTypeError,
+     "method must be one of 'theorem2', 'spectrum' (a string); got int 1"),
+    ("synthesize route=None", lambda: ht.synthesize(PROB, route=None), InputTypeError,
+     "route must be one of 'bisection', 'sdp' (a string)"),
+    ("synthesize max_modes='5'", lambda: ht.synthesize(PROB, method="spectrum", max_modes="5"),
+     InputTypeError, "max_modes must be an integer in 2..inf, got str '5'"),
+    ("synthesize max_modes=5.0", lambda: ht.synthesize(PROB, method="spectrum", max_modes=5.0),
+     InputTypeError, "max_modes must be an integer in 2..inf"),
+    ("synthesize warm_start=1", lambda: ht.synthesize(PROB, warm_start=1), InputTypeError,
+     "warm_start must be True or False, got 1"),
+    ("synthesize solver=1", lambda: ht.synthesize(PROB, solver=1), InputTypeError,
+     "solver must be one of PICOS's solvers"),
+    ("synthesize radius=0", lambda: ht.synthesize(PROB, gamma=1.0, radius=0.0), ParameterError,
+     "radius must be in (0, 1] (a bound on every mode's spectral radius); got 0.0"),
+    ("synthesize radius=1.5", lambda: ht.synthesize(PROB, gamma=1.0, radius=np.float64(1.5)),
+     ParameterError, "radius must be in (0, 1] (a bound on every mode's spectral radius); "
+     "got 1.5"),
+    ("synthesize radius str", lambda: ht.synthesize(PROB, gamma=1.0, radius="0.9"),
+     InputTypeError, "radius must be a real number, got str"),
+    ("synthesize radius nan", lambda: ht.synthesize(PROB, gamma=1.0, radius=np.nan),
+     NonFiniteError, "radius must be finite"),
+    ("synthesize lambda_range str", lambda: ht.synthesize(PROB, gamma=1.0, lambda_range="ab"),
+     InputTypeError, "lambda_range must be a pair (a, b) of real numbers with -1 < a <= b < 1"),
+    ("synthesize lambda_range of bools",
+     lambda: ht.synthesize(PROB, gamma=1.0, lambda_range=(np.bool_(0), np.bool_(1))),
+     InputTypeError, "lambda_range must be a pair (a, b) of real numbers"),
+    ("synthesize lambda_range inf",
+     lambda: ht.synthesize(PROB, gamma=1.0, lambda_range=(-0.5, np.inf)), NonFiniteError,
+     "lambda_range must be a pair (a, b) of real numbers"),
+    ("synthesize lambda_range a > b",
+     lambda: ht.synthesize(PROB, gamma=1.0, lambda_range=(0.5, 0.1)), ParameterError,
+     "lambda_range must be a pair (a, b) of real numbers with -1 < a <= b < 1; got (0.5, 0.1)"),
+    ("synthesize lambda_range misses the spectrum",
+     lambda: ht.synthesize(PROB, gamma=1.0, lambda_range=(0.0, 0.01)), ParameterError,
+     "lambda_range must cover this problem's own spectrum"),
+    ("hinfnorm tol str", lambda: ht.hinfnorm(SYS, tol="a"), InputTypeError,
+     "tol must be a number in [0, 1) (AB13DD's relative accuracy), got str 'a'"),
+    ("hinfnorm tol=True", lambda: ht.hinfnorm(SYS, tol=True), InputTypeError,
+     "tol must be a number in [0, 1) (AB13DD's relative accuracy), got bool True"),
+    ("hinfnorm tol=None", lambda: ht.hinfnorm(SYS, tol=None), InputTypeError,
+     "tol must be a number in [0, 1)"),
+    ("hinfnorm stability_tol str", lambda: ht.hinfnorm(SYS, stability_tol="x"),
+     InputTypeError, "stability_tol must be None (the resolved rule) or a finite number >= 0, "
+     "got str 'x'"),
+    ("hinfnorm stability_tol=False", lambda: ht.hinfnorm(SYS, stability_tol=False),
+     InputTypeError, "stability_tol must be None"),
+    ("BreveSpectrum directed D_breve",
+     lambda: BreveSpectrum(np.array([[0.5, 0.1], [0.2, 0.5]]), 2.0), ParameterError,
+     "D_breve must be symmetric (BreveSpectrum needs an undirected follower graph: Theorem 1 "
+     "decouples the network through an orthogonal diagonalisation of D̆, which exists only "
+     "when D̆ is symmetric)"),
+    # -- plots.plot_tradeoff ---------------------------------------------------------------
+    ("plot_tradeoff radius=1.5", lambda: plots.plot_tradeoff(PROB, [1.5], tune=False),
+     ParameterError, "radius must be in (0, 1]"),
+    ("plot_tradeoff problem=None", lambda: plots.plot_tradeoff(None, [0.9], tune=False),
+     InputTypeError, "problem must be a hinf_tracking.TrackingProblem"),
+    ("plot_tradeoff data=list", lambda: plots.plot_tradeoff(PROB, [0.9], data=[1, 2]),
+     InputTypeError, "data must be a pandas.DataFrame from hinf_tracking.tradeoff.tradeoff"),
+    # -- bounds ----------------------------------------------------------------------------
+    ("single_mode_lower_bound radius=1.5",
+     lambda: bounds.single_mode_lower_bound(PROB, radius=1.5), ParameterError,
+     "radius must be in (0, 1]"),
+    ("single_mode_lower_bound radius str",
+     lambda: bounds.single_mode_lower_bound(PROB, radius="x"), InputTypeError,
+     "radius must be a positive real number"),
+    ("single_mode_lower_bound rtol=0", lambda: bounds.single_mode_lower_bound(PROB, rtol=0.0),
+     ParameterError, "rtol must be > 0"),
+    ("single_mode_lower_bound method unknown",
+     lambda: bounds.single_mode_lower_bound(PROB, method="x"), ParameterError,
+     "method must be one of 'riccati', 'lmi', 'both'"),
+    ("single_mode_lower_bound p_max<0",
+     lambda: bounds.single_mode_lower_bound(PROB, method="lmi", p_max=-1.0), ParameterError,
+     "p_max must be > 0"),
+    ("single_mode_lower_bound solver=1",
+     lambda: bounds.single_mode_lower_bound(PROB, method="lmi", solver=1), InputTypeError,
+     "solver must be one of PICOS's solvers"),
+    ("hinf_filter_gain gamma=0", lambda: bounds.hinf_filter_gain(PROB, 0.0), ParameterError,
+     "gamma must be > 0"),
+    ("hinf_filter_gain gamma str", lambda: bounds.hinf_filter_gain(PROB, "1"), InputTypeError,
+     "gamma must be a positive real number"),
+    ("markov_lower_bound radius=2", lambda: bounds.markov_lower_bound(PROB, radius=2.0),
+     ParameterError, "radius must be in (0, 1]"),
+    # -- starts ----------------------------------------------------------------------------
+    ("dare_start problem=None", lambda: starts.dare_start(None), InputTypeError,
+     "problem must be a hinf_tracking.TrackingProblem, got NoneType"),
+    ("dare_start on a directed graph", lambda: starts.dare_start(DIRECTED),
+     TheoremNotApplicableError,
+     "the starting gains needs an undirected follower graph: Theorem 1 decouples"),
+    ("dare_start process_cov shape", lambda: starts.dare_start(PROB, process_cov=np.eye(2)),
+     DimensionError, "process_cov must have shape (3, 3), got (2, 2)"),
+    ("dare_start noise_cov not positive", lambda: starts.dare_start(PROB, noise_cov=[[-1.0]]),
+     ParameterError, "noise_cov must be symmetric positive definite"),
+    ("low_gain_start problem=dict", lambda: starts.low_gain_start({}), InputTypeError,
+     "problem must be a hinf_tracking.TrackingProblem, got dict"),
+    ("low_gain_start q=0", lambda: starts.low_gain_start(PROB, q=0.0), ParameterError,
+     "q must be > 0"),
+    ("low_gain_start delta=1.5", lambda: starts.low_gain_start(PROB, delta=1.5),
+     ParameterError, "delta must be in (delta0, 1)"),
+    ("low_gain_start max_iter=0", lambda: starts.low_gain_start(PROB, max_iter=0),
+     ParameterError, "max_iter must be a positive integer, got 0"),
+    ("low_gain_start return_info=1", lambda: starts.low_gain_start(PROB, return_info=1),
+     InputTypeError, "return_info must be True or False, got 1"),
+    ("hinf_filter_start radius=0",
+     lambda: starts.hinf_filter_start(PROB, radius=0.0, radius_ladder=None), ParameterError,
+     "radius must be in (0, 1] (a bound on every mode's spectral radius); got 0.0"),
+    ("hinf_filter_start gamma_factor=1", lambda: starts.hinf_filter_start(PROB, gamma_factor=1.0),
+     ParameterError, "gamma_factor must be > 1"),
+    ("hinf_filter_start radius_ladder str",
+     lambda: starts.hinf_filter_start(PROB, radius_ladder="x"), InputTypeError,
+     "radius_ladder must be a real numeric array, got str"),
+    ("hinf_filter_start radius_ladder entry 1.5",
+     lambda: starts.hinf_filter_start(PROB, radius_ladder=[0.9, 1.5]), ParameterError,
+     "radius_ladder[1] must be in (0, 1] (a bound on every mode's spectral radius); got 1.5"),
+    ("scalable_starts problem=None", lambda: starts.scalable_starts(None), InputTypeError,
+     "problem must be a hinf_tracking.TrackingProblem"),
+    ("scalable_starts n_random<0", lambda: starts.scalable_starts(PROB, n_random=-1),
+     ParameterError, "n_random must be a non-negative integer, got -1"),
+    ("scalable_starts seed str", lambda: starts.scalable_starts(PROB, seed="a"),
+     InputTypeError, "seed must be a non-negative integer"),
+    ("rotation_leader order=0", lambda: starts.rotation_leader(0), ParameterError,
+     "order must be a positive integer, got 0"),
+    ("rotation_leader m0 odd", lambda: starts.rotation_leader(6, m0=3), DimensionError,
+     "m0 must be even and divide order"),
+    ("rotation_leader freqs count", lambda: starts.rotation_leader(6, freqs=[0.1]),
+     DimensionError, "freqs must have order/2 = 3 entries, got 1"),
+    ("rotation_leader freqs str", lambda: starts.rotation_leader(6, freqs="abc"),
+     InputTypeError, "freqs must be a real numeric array"),
+    ("rotation_leader coupling str", lambda: starts.rotation_leader(6, coupling="x"),
+     InputTypeError, "coupling must be a real number, got str"),
+    ("rotation_problem order odd", lambda: starts.rotation_problem(5), DimensionError,
+     "m0 must be even and divide order"),
+    ("rotation_problem h=0", lambda: starts.rotation_problem(6, h=0.0), ParameterError,
+     "h must be > 0"),
+    ("scale_interval problem=None", lambda: starts.scale_interval(None), InputTypeError,
+     "problem must be a hinf_tracking.TrackingProblem, got NoneType"),
+    # -- robustness ------------------------------------------------------------------------
+    ("link_failures problem=None", lambda: robustness.link_failures(None, F), InputTypeError,
+     "problem must be a hinf_tracking.TrackingProblem"),
+    ("link_failures k=0", lambda: robustness.link_failures(PROB, F, k=0), ParameterError,
+     "k must be a positive integer, got 0"),
+    ("link_failures k str", lambda: robustness.link_failures(PROB, F, k="1"), InputTypeError,
+     "k must be a positive integer"),
+    ("link_failures k too large", lambda: robustness.link_failures(PROB, F, k=100),
+     ParameterError, "k must be at most the number of links (4:"),
+    ("link_failures budget str", lambda: robustness.link_failures(PROB, F, k=2, budget="x"),
+     InputTypeError, "budget must be a positive integer"),
+    ("link_failures budget=0", lambda: robustness.link_failures(PROB, F, k=2, budget=0),
+     ParameterError, "budget must be a positive integer, got 0"),
+    ("link_failures F shape", lambda: robustness.link_failures(PROB, np.ones((2, 2))),
+     DimensionError, "F must have shape (3, 1), got (2, 2)"),
+    ("link_failures seed str", lambda: robustness.link_failures(PROB, F, k=2, budget=2,
+                                                                seed="x"),
+     InputTypeError, "seed must be None, a non-negative integer or a numpy.random.Generator"),
+    ("link_failures include_pinning=1",
+     lambda: robustness.link_failures(PROB, F, include_pinning=1), InputTypeError,
+     "include_pinning must be True or False, got 1"),
+    ("link_failures progress=1", lambda: robustness.link_failures(PROB, F, progress=1),
+     InputTypeError, "progress must be True, False or None, got 1"),
+    ("link_failures tol=1", lambda: robustness.link_failures(PROB, F, tol=1.0),
+     ParameterError, "tol must be a number in [0, 1)"),
+    # -- study -----------------------------------------------------------------------------
+    ("run_study fn not callable", lambda: study.run_study(3, [{"a": 1}]), InputTypeError,
+     "fn must be callable, got int"),
+    ("run_study cases str", lambda: study.run_study(_study_fn, "abc"), InputTypeError,
+     "cases must be a list (or other iterable) of dicts, or a DataFrame, got str"),
+    ("run_study cases of ints", lambda: study.run_study(_study_fn, [1, 2]), InputTypeError,
+     "cases[0] must be a dict of parameters (str -> scalar), got int"),
+    ("run_study scheduler unknown",
+     lambda: study.run_study(_study_fn, [{"a": 1}], scheduler="x"), ParameterError,
+     "scheduler must be None, 'serial', 'processes', 'threads'"),
+    ("run_study scheduler int", lambda: study.run_study(_study_fn, [{"a": 1}], scheduler=3),
+     InputTypeError, "scheduler must be None, a string or a distributed.Client"),
+    ("run_study retries<0", lambda: study.run_study(_study_fn, [{"a": 1}], retries=-1),
+     ParameterError, "retries must be a non-negative integer, got -1"),
+    ("run_study n_workers=0", lambda: study.run_study(_study_fn, [{"a": 1}], n_workers=0),
+     ParameterError, "n_workers must be a positive integer, got 0"),
+    ("run_study resume=1", lambda: study.run_study(_study_fn, [{"a": 1}], resume=1),
+     InputTypeError, "resume must be True or False, got 1"),
+    ("run_study progress=1", lambda: study.run_study(_study_fn, [{"a": 1}], progress=1),
+     InputTypeError, "progress must be True, False or None, got 1"),
+    ("run_study out=int", lambda: study.run_study(_study_fn, [{"a": 1}], out=3),
+     InputTypeError, "out must be None or a path (str or os.PathLike), got int"),
+    ("load_study out=int", lambda: study.load_study(3), InputTypeError,
+     "out must be None or a path (str or os.PathLike), got int"),
+    ("load_study missing directory", lambda: study.load_study("/nonexistent/study"),
+     ParameterError, "out must be an existing study directory"),
+    ("case_id case=int", lambda: study.case_id(3), InputTypeError,
+     "case must be a dict of parameters (str -> scalar), got int"),
+    ("random_failure_case case=int", lambda: study.random_failure_case(3), InputTypeError,
+     "case must be a dict, got int"),
+    # -- switching -------------------------------------------------------------------------
+    ("certify_switching empty list", lambda: switching.certify_switching([], F),
+     ParameterError, "problems must hold at least one TrackingProblem, got none"),
+    ("certify_switching one problem, not a list", lambda: switching.certify_switching(PROB, F),
+     InputTypeError, "problems must be a sequence of TrackingProblem (one per graph)"),
+    ("certify_switching entry None", lambda: switching.certify_switching([PROB, None], F),
+     InputTypeError, "problems[1] must be a hinf_tracking.TrackingProblem, got NoneType"),
+    ("certify_switching mismatched N", lambda: switching.certify_switching([PROB, FOUR], F),
+     DimensionError, "problems[1] has m0=1, N=4; problems[0] has m0=1, N=5"),
+    ("certify_switching F shape", lambda: switching.certify_switching([PROB], np.ones((2, 2))),
+     DimensionError, "F must have shape (3, 1), got (2, 2)"),
+    ("certify_switching gamma=0", lambda: switching.certify_switching([PROB], F, gamma=0.0),
+     ParameterError, "gamma must be > 0"),
+    ("certify_switching structure unknown",
+     lambda: switching.certify_switching([PROB], F, structure="x"), ParameterError,
+     "structure must be one of 'auto', 'full', 'kron'"),
+    ("certify_switching solver=1", lambda: switching.certify_switching([PROB], F, solver=1),
+     InputTypeError, "solver must be one of PICOS's solvers"),
+    ("network_matrices problem=None", lambda: switching.network_matrices(None, F),
+     InputTypeError, "problem must be a hinf_tracking.TrackingProblem"),
+    ("network_matrices F shape", lambda: switching.network_matrices(PROB, np.ones(2)),
+     DimensionError, "F must have shape (3, 1), got (2, 1)"),
+    # -- spectral_norm ---------------------------------------------------------------------
+    ("network_norm rtol=0", lambda: spectral_norm.network_norm(FAM, rtol=0.0), ParameterError,
+     "rtol must be > 0"),
+    ("network_norm rtol str", lambda: spectral_norm.network_norm(FAM, rtol="x"),
+     InputTypeError, "rtol must be a positive real number"),
+    ("network_norm max_intervals=0", lambda: spectral_norm.network_norm(FAM, max_intervals=0),
+     ParameterError, "max_intervals must be a positive integer, got 0"),
+    ("network_norm max_intervals=2.5",
+     lambda: spectral_norm.network_norm(FAM, max_intervals=2.5), InputTypeError,
+     "max_intervals must be a positive integer"),
+    ("network_norm spectrum unknown", lambda: spectral_norm.network_norm(FAM, spectrum="x"),
+     ParameterError, "spectrum must be 'auto', None or a BreveSpectrum"),
 ]
 
 
@@ -528,51 +785,57 @@ def _gap(reason):
 
 #: checks still missing in modules owned elsewhere: each row fails today
 GAPS = [
-    pytest.param("synthesize problem=None", lambda: ht.synthesize(None), InputTypeError,
+    # bounds: problem checks and one radius message
+    pytest.param("single_mode_lower_bound problem=None",
+                 lambda: bounds.single_mode_lower_bound(None), InputTypeError,
                  "problem must be a hinf_tracking.TrackingProblem",
-                 marks=_gap("synthesis._check_common reads problem.is_undirected before "
-                            "any as_problem check: AttributeError")),
-    pytest.param("theorem2_certificate problem=None",
-                 lambda: ht.theorem2_certificate(None, F, 1.0), InputTypeError,
-                 "problem must be a hinf_tracking.TrackingProblem",
-                 marks=_gap("synthesis._check_common: AttributeError")),
-    pytest.param("synthesize method=1", lambda: ht.synthesize(PROB, method=1), InputTypeError,
+                 marks=_gap("bounds.single_mode_lower_bound reads problem.is_detectable "
+                            "first: AttributeError")),
+    pytest.param("hinf_filter_gain problem=None", lambda: bounds.hinf_filter_gain(None, 1.0),
+                 InputTypeError, "problem must be a hinf_tracking.TrackingProblem",
+                 marks=_gap("bounds.hinf_filter_gain: AttributeError")),
+    pytest.param("markov_lower_bound problem=None", lambda: bounds.markov_lower_bound(None),
+                 InputTypeError, "problem must be a hinf_tracking.TrackingProblem",
+                 marks=_gap("bounds.markov_lower_bound: AttributeError")),
+    pytest.param("single_mode_lower_bound method=1",
+                 lambda: bounds.single_mode_lower_bound(PROB, method=1), InputTypeError,
                  "method must be one of",
-                 marks=_gap("synthesis uses as_choice, not as_str_choice: a non-string "
-                            "is a ParameterError")),
-    pytest.param("synthesize max_modes='5'",
-                 lambda: ht.synthesize(PROB, method="spectrum", max_modes="5"),
-                 InputTypeError, "max_modes must be",
-                 marks=_gap("synthesis checks max_modes by hand: a non-integer is a "
-                            "ParameterError; should be as_int_in_range/as_positive_int")),
-    pytest.param("synthesize warm_start=1", lambda: ht.synthesize(PROB, warm_start=1),
-                 InputTypeError, "warm_start must be True or False",
-                 marks=_gap("synthesis: warm_start type error raised as ParameterError; "
-                            "should be as_flag")),
-    pytest.param("synthesize solver=1", lambda: ht.synthesize(PROB, solver=1),
-                 InputTypeError, "solver must be",
-                 marks=_gap("solvers.check_solver: a non-string solver is a "
+                 marks=_gap("bounds uses as_choice, not as_str_choice: a non-string is a "
                             "ParameterError")),
-    pytest.param("tune problem=None", lambda: ht.tune(None), InputTypeError,
-                 "problem must be a hinf_tracking.TrackingProblem",
-                 marks=_gap("tuning.tune reads problem.is_undirected first: AttributeError")),
-    pytest.param("tune radius_max='x'", lambda: ht.tune(PROB, F, radius_max="x", maxiter=1),
-                 InputTypeError, "radius_max must be",
-                 marks=_gap("tuning.tune: float('x') raises a raw ValueError")),
-    pytest.param("tune polish=1", lambda: ht.tune(PROB, F, polish=1, maxiter=1),
-                 InputTypeError, "polish must be True or False",
-                 marks=_gap("tuning.tune does not check polish (1 is accepted)")),
-    pytest.param("hinfnorm tol str", lambda: ht.hinfnorm(SYS, tol="a"), InputTypeError,
-                 "tol must be a number in [0, 1)",
-                 marks=_gap("norms.check_tol raises ParameterError for a non-number; it "
-                            "should delegate to _validation.as_tol")),
-    pytest.param("hinfnorm tol=True", lambda: ht.hinfnorm(SYS, tol=True), InputTypeError,
-                 "tol must be a number in [0, 1)",
-                 marks=_gap("norms.check_tol: a bool is a ParameterError, not a type error")),
-    pytest.param("hinfnorm stability_tol str", lambda: ht.hinfnorm(SYS, stability_tol="x"),
-                 InputTypeError, "stability_tol must be None",
-                 marks=_gap("norms._check_stability_tol raises ParameterError for a "
-                            "non-number; should delegate to _validation.as_stability_tol")),
+    pytest.param("hinf_filter_gain radius=0",
+                 lambda: bounds.hinf_filter_gain(PROB, 1.0, radius=0.0), ParameterError,
+                 "radius must be in (0, 1]",
+                 marks=_gap("bounds._check_radius: radius <= 0 says 'radius must be > 0', "
+                            "radius > 1 says 'radius must be in (0, 1]'")),
+    # robustness: graph_links and remove_links do not check their arguments
+    pytest.param("graph_links adjacency str", lambda: robustness.graph_links("x"),
+                 InputTypeError, "adjacency must be a real numeric",
+                 marks=_gap("robustness.graph_links: scipy's raw ValueError")),
+    pytest.param("graph_links include_pinning=1",
+                 lambda: robustness.graph_links(ADJ, include_pinning=1), InputTypeError,
+                 "include_pinning must be True or False",
+                 marks=_gap("robustness.graph_links does not check include_pinning")),
+    pytest.param("remove_links links str", lambda: robustness.remove_links(ADJ, "x"),
+                 InputTypeError, "links must be",
+                 marks=_gap("robustness.remove_links: raw ValueError (unpacking)")),
+    pytest.param("remove_links node out of range",
+                 lambda: robustness.remove_links(ADJ, [(0, 9)]), ParameterError, "links",
+                 marks=_gap("robustness.remove_links: raw IndexError")),
+    # spectral_norm: the family and spectrum objects, progress
+    pytest.param("network_norm family=problem", lambda: spectral_norm.network_norm(PROB),
+                 InputTypeError, "family must be a hinf_tracking.ModeFamily",
+                 marks=_gap("spectral_norm.network_norm: AttributeError ('evaluations')")),
+    pytest.param("network_norm spectrum=3", lambda: spectral_norm.network_norm(FAM, spectrum=3),
+                 InputTypeError, "spectrum must be 'auto', None or a BreveSpectrum",
+                 marks=_gap("spectral_norm.network_norm: AttributeError ('route')")),
+    pytest.param("network_norm progress=1",
+                 lambda: spectral_norm.network_norm(FAM, progress=1), InputTypeError,
+                 "progress must be True, False or None",
+                 marks=_gap("spectral_norm.network_norm does not check progress (1 is "
+                            "accepted)")),
+    pytest.param("spectrum_route problem=None", lambda: spectral_norm.spectrum_route(None),
+                 InputTypeError, "problem must be a hinf_tracking.TrackingProblem",
+                 marks=_gap("spectral_norm.spectrum_route: AttributeError ('is_sparse')")),
 ]
 
 
@@ -600,13 +863,17 @@ def test_every_public_function_of_these_modules_has_a_row():
 
     from hinf_tracking import modes, network
 
-    names = " ".join(r[0] for r in ROWS)
+    names = " ".join(_ids(ROWS + GAPS))          # a strict-xfail row counts as a row
+    #: result containers and exceptions: they take no user input to check
+    results = ("LowerBound", "LinkFailures", "SwitchingCertificate", "NetworkNorm",
+               "InexactNormError")
     missing = []
-    for mod in (modes, network, topology, plots, cli, spec, certificates):
+    for mod in (modes, network, topology, plots, cli, spec, certificates, bounds, starts,
+                robustness, study, switching, spectral_norm):
         for name in mod.__all__:
             obj = getattr(mod, name)
             if (inspect.isfunction(obj) or inspect.isclass(obj)) and name not in names \
-                    and name not in ("PROGRESS_MIN_MODES", "HINT"):
+                    and name not in ("PROGRESS_MIN_MODES", "HINT") + results:
                 missing.append(f"{mod.__name__}.{name}")
     assert not missing, f"public names without a bad-argument row: {missing}"
 
