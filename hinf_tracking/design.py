@@ -10,6 +10,7 @@ any solver object.
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Optional
+import weakref
 
 import numpy as np
 
@@ -120,6 +121,23 @@ class Design:
             self.p_norm = self.p_cond = None
 
     @property
+    def lower_bound(self):
+        """γ_single: a proven lower bound on the network norm of *any* gain.
+
+        Every mode is one member of the output-injection family
+        ``Â - L C̃``, so no F achieves less than ``inf_L ‖(Â - LC̃, B̂ω, C)‖∞``
+        (:func:`hinf_tracking.bounds.single_mode_lower_bound`, its proven
+        ``lower`` end; computed once per problem).
+        """
+        return _lower_bound(self.problem)
+
+    @property
+    def optimality_gap(self):
+        """``achieved_gamma / lower_bound`` (>= 1; 1 would be optimal)."""
+        lb = self.lower_bound
+        return float(self.achieved_gamma / lb) if lb > 0 else float("inf")
+
+    @property
     def spectral_radius(self):
         """Largest spectral radius over the modes: the slowest decay rate of the
         tracking error (the H∞ norm does not see modes that ω does not excite)."""
@@ -136,6 +154,7 @@ class Design:
                 "lmi_margin": self.lmi_margin, "solve_time": self.solve_time,
                 "iterations": self.iterations,
                 "spectral_radius": self.spectral_radius,
+                "lower_bound": self.lower_bound, "optimality_gap": self.optimality_gap,
                 "mode_norms": self.mode_norms.tolist()}
 
     def __repr__(self):
@@ -145,6 +164,17 @@ class Design:
                 f"status={self.status!r})")
 
 
+
+
+_LOWER_BOUNDS = weakref.WeakKeyDictionary()
+
+
+def _lower_bound(problem):
+    if problem not in _LOWER_BOUNDS:
+        from .bounds import single_mode_lower_bound
+
+        _LOWER_BOUNDS[problem] = float(single_mode_lower_bound(problem).lower)
+    return _LOWER_BOUNDS[problem]
 
 
 def design_from(problem, cand, method, *, p_max=None, solve_time=0.0, iterations=1):

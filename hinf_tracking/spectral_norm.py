@@ -39,8 +39,9 @@ import time
 
 import numpy as np
 
-from ._validation import as_positive_float, as_positive_int
-from .exceptions import NormComputationError, ParameterError
+from ._validation import (as_positive_float, as_positive_int, as_problem, as_progress,
+                          require_undirected)
+from .exceptions import InputTypeError, NormComputationError, ParameterError
 
 __all__ = ["network_norm", "NetworkNorm", "InexactNormError", "spectrum_route",
            "KNOWN_BANDED_MAX"]
@@ -209,6 +210,7 @@ def spectrum_route(problem):
     oracle (inertia counts where a factorisation is affordable, matrix-vector
     products otherwise).
     """
+    problem = as_problem(problem)
     if not problem.is_sparse or problem.n_followers <= 2000:
         return None
     spec = problem.spectrum
@@ -256,10 +258,18 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     >>> res.kind, bool(abs(res.value - fam.network_norm()[0]) < 1e-12)
     ('exact', True)
     """
+    from .family import ModeFamily
+    from .spectrum import BreveSpectrum
+
+    if not isinstance(family, ModeFamily):
+        raise InputTypeError(f"family must be a hinf_tracking.ModeFamily, got {type(family).__name__}")
+    if not (spectrum is None or isinstance(spectrum, (str, BreveSpectrum))):
+        raise InputTypeError("spectrum must be 'auto', None or a BreveSpectrum, got "
+                             f"{type(spectrum).__name__}")
+    require_undirected(family.problem, "network_norm")
     rtol = as_positive_float(rtol, "rtol")
     max_intervals = as_positive_int(max_intervals, "max_intervals")
-    if progress not in (None, True, False):
-        raise ParameterError(f"progress must be None, True or False, got {progress!r}")
+    progress = as_progress(progress)
     t0 = time.perf_counter()
     evals0 = family.evaluations
     if isinstance(spectrum, str):

@@ -552,7 +552,11 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
         Theorem 2's ε.  None: ε is a decision variable too.  Ignored by
         ``method="spectrum"``.  (With a `radius`, the disk LMI's own
         multiplier ε_r is always a decision variable.)
-    method : {"theorem2", "spectrum"}
+    method : {"theorem2", "spectrum", "auto"}
+        "auto": the affordable routes at this leader order within
+        `time_limit` (default 60 s), LMI gains and Riccati starts tuned, the
+        best certified design returned (:func:`hinf_tracking.auto.design_auto`;
+        `gamma`, `eps`, the LMI options and constraints are then not used).
     solver : str, optional
         Any SDP solver PICOS knows and that is installed ("cvxopt" by default).
     p_max : float, optional
@@ -634,6 +638,10 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     >>> bool(d.spectral_radius < 0.95 and d.achieved_gamma < 1.0)
     True
     """
+    if isinstance(method, str) and method == "auto":
+        from .auto import design_auto
+
+        return design_auto(problem, 60.0 if time_limit is None else time_limit, solver)
     gamma, eps, p_max, rtol = _check_common(problem, gamma, eps, method, p_max, rtol)
     as_str_choice(route, "route", ("bisection", "sdp"))
     max_modes = as_int_in_range(max_modes, "max_modes", 2, np.inf)

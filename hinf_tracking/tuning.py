@@ -33,9 +33,14 @@ import time
 import numpy as np
 import scipy.optimize as opt
 
-from ._validation import as_gain, as_positive_int
-from .exceptions import InfeasibleError, ParameterError, TheoremNotApplicableError
+import numbers
+
+from ._validation import (as_flag, as_gain, as_nonneg_int, as_positive_float,
+                          as_positive_int, as_problem, as_tol, require_undirected)
+from .exceptions import (HinfTrackingError, InfeasibleError, InputTypeError,
+                         NotDetectableError, ParameterError)
 from .family import ModeFamily
+from .spectral_norm import network_norm, spectrum_route
 from .norms import STABLE
 from .design import Design
 
@@ -186,7 +191,8 @@ def observer_start(problem):
     return scales[int(np.argmin(radii))] * K
 
 
-def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F0"):
+def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
+         radius_max="F0", time_limit=None, n_random=0, seed=None):
     """Minimise the exact network H∞ norm over F, starting from F0.
 
     Parameters
@@ -195,8 +201,14 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
         With an undirected follower graph (the objective uses Theorem 1).
     F0 : array_like, shape (n*m0, m_y), optional
         Starting gain, e.g. ``synthesize(problem).F``.  If it does not
-        stabilise every mode, the spectral radius is reduced first.  None:
-        start from :func:`observer_start` (no LMI needed).
+        stabilise every mode, the spectral radius is reduced first.  None (and
+        no `starts`): a multi-start from the scalable Riccati starts.
+    starts : "auto" or list of (name, F), optional
+        Multi-start: tune from each start and return the best result, which
+        is never worse than the best start (each run never worsens its own
+        start).  "auto": :func:`hinf_tracking.starts.scalable_starts` plus
+        :func:`observer_start` (and F0 when given).  The table of starts is in
+        ``details["starts"]``.
     maxiter : int, optional
         Iterations of each stage.
     tol : float, optional
@@ -211,13 +223,24 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
         them towards the unit circle, so that tracking takes forever while
         ‖T_ωe‖∞ barely improves.  "F0" (default) keeps the result at least as
         fast as F0 (only stability when F0 itself is not stabilising); a float
-        sets the bound; None only requires stability.
+        sets the bound; None only requires stability.  With several starts,
+        "F0" applies to each start.
+    time_limit : float, optional
+        Seconds for the whole tuning; when spent, the best point so far is
+        returned (the status says so).
+    n_random, seed : int, optional
+        Random perturbations of the scalable starts (``starts="auto"``).
 
     Returns
     -------
     Design
         ``method="tune"``; ``gamma`` and ``achieved_gamma`` are the exact
-        network norm of the returned F, never larger than that of F0.
+        network norm of the returned F (its certificate is the exact norms),
+        never larger than that of F0 or of the best start.  On large sparse
+        graphs (the spectrum oracle's routes) only the modes that can be
+        active are optimised (those of the windows of
+        :meth:`NetworkClosedLoop.norm_report` at the start) and ``gamma`` is
+        the final report's certified upper bound.
 
     Raises
     ------
@@ -234,17 +257,104 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
     >>> bool(d.achieved_gamma <= ht.NetworkClosedLoop(prob, ht.PAPER_PRINTED["F"]).hinfnorm()[0])
     True
     """
-    if not problem.is_undirected:
-        raise TheoremNotApplicableError(
-            "tune minimises the largest mode norm, which is the network norm only on "
-            "an undirected follower graph (Theorem 1)")
-    if F0 is None:
-        F0 = observer_start(problem)
-    F0 = as_gain(F0, problem, "F0")
+    problem = as_problem(problem)
+    require_undirected(problem, "tune")
     maxiter = as_positive_int(maxiter, "maxiter")
+    tol = as_tol(tol)
+    polish = as_flag(polish, "polish")
+    time_limit = as_positive_float(time_limit, "time_limit", allow_none=True)
+    if not (radius_max is None or (isinstance(radius_max, str) and radius_max == "F0")):
+        if isinstance(radius_max, (bool, str)) or not isinstance(radius_max, numbers.Real):
+            raise InputTypeError(f"radius_max must be 'F0', None or a number in (0, 1], got "
+                                 f"{radius_max!r}")
+        if not 0 < float(radius_max) <= 1:
+            raise ParameterError(f"radius_max must be in (0, 1], 'F0' or None; got "
+                                 f"{radius_max!r}")
+    if starts is None and F0 is not None:
+        return _tune_one(problem, as_gain(F0, problem, "F0"), maxiter, tol, polish,
+                         radius_max, None if time_limit is None
+                         else time.perf_counter() + time_limit)
+    t0 = time.perf_counter()
+    start_list = _start_list(problem, F0, starts, n_random, seed)
+    deadline = None if time_limit is None else t0 + time_limit
+    table, designs = [], []
+    for k, (name, F) in enumerate(start_list):
+        t1 = time.perf_counter()
+        # share what is left of the budget among the starts still to run; a
+        # start reached after the deadline is still evaluated (not tuned), so
+        # the result is never worse than the best start
+        share = None if deadline is None else t1 + max(deadline - t1, 0.0) / (
+            len(start_list) - k)
+        start_norm = ModeFamily(problem, F, tol=tol).network_norm()[0] \
+            if spectrum_route(problem) is None else np.nan
+        try:
+            d = _tune_one(problem, F, maxiter, tol, polish, radius_max, share)
+        except InfeasibleError as exc:
+            table.append({"start": name, "start_norm": start_norm, "tuned_norm": np.inf,
+                          "seconds": time.perf_counter() - t1, "status": str(exc)})
+            continue
+        designs.append(d)
+        table.append({"start": name, "start_norm": start_norm,
+                      "tuned_norm": d.achieved_gamma, "seconds": time.perf_counter() - t1,
+                      "status": "ok"})
+    if not designs:
+        raise InfeasibleError("tune found no stabilising gain from any start",
+                              status="; ".join(f"{r['start']}: {r['status']}" for r in table),
+                              hint="give an LMI design as F0: synthesize(problem).F")
+    best = min(designs, key=lambda d: d.gamma)
+    best.details["starts"] = table
+    best.solve_time = time.perf_counter() - t0
+    best.status = f"best of {len(designs)} starts: " + best.status
+    return best
+
+
+def _start_list(problem, F0, starts, n_random, seed):
+    """The (name, F) pairs of a multi-start."""
+    if isinstance(starts, str) or starts is None:
+        if starts not in (None, "auto"):
+            raise ParameterError(f"starts must be 'auto' or a list of (name, F); got {starts!r}")
+        from .starts import scalable_starts
+
+        out = [] if F0 is None else [("F0", as_gain(F0, problem, "F0"))]
+        try:
+            out.append(("observer", observer_start(problem)))
+        except (InfeasibleError, NotDetectableError, np.linalg.LinAlgError, ValueError):
+            pass
+        out += list(scalable_starts(problem, n_random=as_nonneg_int(n_random, "n_random"),
+                                    seed=seed))
+        if not out:
+            raise InfeasibleError("no scalable start stabilises every mode",
+                                  hint="give an LMI design as F0")
+        return out
+    try:
+        pairs = [(str(name), as_gain(F, problem, f"starts[{k}]"))
+                 for k, (name, F) in enumerate(starts)]
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, HinfTrackingError):
+            raise
+        raise InputTypeError(f"starts must be 'auto' or a list of (name, F) pairs; got "
+                             f"{type(starts).__name__}") from None
+    if not pairs:
+        raise ParameterError("starts must not be empty")
+    return pairs
+
+
+class _OutOfTime(Exception):
+    """Raised inside an objective when the time budget is spent."""
+
+
+def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
+    """One local tuning run from F0 (see :func:`tune`)."""
     t0 = time.perf_counter()
     family = ModeFamily(problem, F0, tol=tol)
-    lams = family.distinct[0]
+    large = spectrum_route(problem) is not None
+    if large:
+        # only the modes that can be active: the windows of the norm report
+        lo, hi = problem.lambda_extremes
+        report = network_norm(family)
+        lams = np.unique(np.concatenate([[lo, hi], report.eigenvalues_used]))
+    else:
+        lams = family.distinct[0]
     shape = F0.shape
     best = {"f": np.inf, "x": F0.ravel().copy()}
     evals = [0]
@@ -259,13 +369,12 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
         rmax = 1.0
     else:
         rmax = float(radius_max)
-        if not 0 < rmax <= 1:
-            raise ParameterError(f"radius_max must be in (0, 1], 'F0' or None; got "
-                                 f"{radius_max!r}")
 
     def f_only(x):
         # the exact network norm inside the decay-rate bound, inf outside; one
         # batched eigenvalue call serves both the bound and the stability check
+        if deadline is not None and time.perf_counter() > deadline and evals[0] > 0:
+            raise _OutOfTime
         evals[0] += 1
         fam = family.with_gain(x.reshape(shape))
         if np.max(fam.spectral_radii(lams)) > rmax:
@@ -293,20 +402,28 @@ def tune(problem, F0=None, *, maxiter=200, tol=1e-10, polish=True, radius_max="F
                                   hint="start from an LMI design: synthesize(problem).F")
         x = res.x
         f_only(x)
-    res = _sqp_stage(family, best["x"], lams, rmax, maxiter, f_only)
-    stages.append(f"SQP: {res.nit} iterations")
-    if polish:
-        scale = np.maximum(np.abs(best["x"]), 1e-3)
-        simplex = np.vstack([best["x"]] + [best["x"] + 0.05 * scale[i] * np.eye(x.size)[i]
-                                           for i in range(x.size)])
-        res = opt.minimize(f_only, best["x"], method="Nelder-Mead",
-                           options={"maxiter": maxiter * x.size, "xatol": 1e-9,
-                                    "fatol": 1e-12, "initial_simplex": simplex})
-        stages.append(f"Nelder-Mead: {res.nit} iterations")
+    try:
+        res = _sqp_stage(family, best["x"], lams, rmax, maxiter, f_only)
+        stages.append(f"SQP: {res.nit} iterations")
+        if polish:
+            scale = np.maximum(np.abs(best["x"]), 1e-3)
+            simplex = np.vstack([best["x"]] + [best["x"] + 0.05 * scale[i] * np.eye(x.size)[i]
+                                               for i in range(x.size)])
+            res = opt.minimize(f_only, best["x"], method="Nelder-Mead",
+                               options={"maxiter": maxiter * x.size, "xatol": 1e-9,
+                                        "fatol": 1e-12, "initial_simplex": simplex})
+            stages.append(f"Nelder-Mead: {res.nit} iterations")
+    except _OutOfTime:
+        stages.append("stopped: time limit")
     F = best["x"].reshape(shape)
     final = family.with_gain(F)
-    norms, _ = final.norms(progress=False)
-    gamma = float(np.max(norms))
+    if large:
+        final_report = network_norm(final)
+        norms = final.curve(lams)[0]
+        gamma = float(final_report.upper)
+    else:
+        norms, _ = final.norms(progress=False)
+        gamma = float(np.max(norms))
     status = (f"tuned from {f0:.6g} to {gamma:.6g} in {evals[0]} evaluations, "
               f"spectral radius <= {rmax:.6g} ("
               + "; ".join(stages) + ")")

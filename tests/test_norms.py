@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 import hinf_tracking as ht
-from hinf_tracking.exceptions import NotLTIError, ParameterError
+from hinf_tracking.exceptions import InputTypeError, NotLTIError, ParameterError
 
 s = ct.tf("s")
 
@@ -300,7 +300,7 @@ def test_stability_tol_is_an_explicit_override():
     assert np.isfinite(ht.hinfnorm(sys, stability_tol=0.0)[0])
     with pytest.raises(ParameterError, match="stability_tol"):
         ht.hinfnorm(sys, stability_tol=-1.0)
-    with pytest.raises(ParameterError, match="stability_tol"):
+    with pytest.raises(InputTypeError, match="stability_tol"):
         ht.hinfnorm(sys, stability_tol="small")
 
 

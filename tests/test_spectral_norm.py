@@ -74,10 +74,12 @@ def test_random_graphs_of_a_few_thousand_agree_with_the_dense_route(make):
 
 
 def test_matvec_route_gives_a_certified_bracket_containing_the_dense_value():
-    prob = paper_leader(erdos_renyi_adjacency(2500, 6.0, 0.01, seed=4))
+    prob = paper_leader(erdos_renyi_adjacency(600, 6.0, 0.01, seed=4))
     ref, _ = dense_reference(prob, F_PAPER)
-    res, spec = oracle_norm(prob, F_PAPER, route="matvec")
-    assert spec.route == "matvec"
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=100,
+                         route="matvec", progress=False)
+    assert spec.route == "matvec" and not spec.is_affordable
+    res = network_norm(ht.ModeFamily(prob, F_PAPER), spec)
     assert res.lower <= ref * (1 + 1e-9) and ref <= res.upper * (1 + 1e-9)
     assert res.relative_width <= 1e-6
     if not res.exact:

@@ -824,18 +824,17 @@ GAPS = [
     # spectral_norm: the family and spectrum objects, progress
     pytest.param("network_norm family=problem", lambda: spectral_norm.network_norm(PROB),
                  InputTypeError, "family must be a hinf_tracking.ModeFamily",
-                 marks=_gap("spectral_norm.network_norm: AttributeError ('evaluations')")),
+                 ),
     pytest.param("network_norm spectrum=3", lambda: spectral_norm.network_norm(FAM, spectrum=3),
                  InputTypeError, "spectrum must be 'auto', None or a BreveSpectrum",
-                 marks=_gap("spectral_norm.network_norm: AttributeError ('route')")),
+                 ),
     pytest.param("network_norm progress=1",
                  lambda: spectral_norm.network_norm(FAM, progress=1), InputTypeError,
                  "progress must be True, False or None",
-                 marks=_gap("spectral_norm.network_norm does not check progress (1 is "
-                            "accepted)")),
+                 ),
     pytest.param("spectrum_route problem=None", lambda: spectral_norm.spectrum_route(None),
                  InputTypeError, "problem must be a hinf_tracking.TrackingProblem",
-                 marks=_gap("spectral_norm.spectrum_route: AttributeError ('is_sparse')")),
+                 ),
 ]
 
 
