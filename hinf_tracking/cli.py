@@ -229,13 +229,15 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
         designs.append(t)
         gains.append(("tuned", t.F))
         results["designs"] = [d.summary() for d in designs]
-        say("\nDesigns (certified gamma: what the method proves; achieved: exact norm)")
+        say("\nDesigns (certified gamma: what the method proves; achieved: exact norm; "
+            f"lower bound for any gain: {_fmt(designs[0].lower_bound)})")
         rows = [[d.method + (" (gamma fixed)" if i == 0 and gamma is not None else ""),
                  _fmt(d.gamma),
-                 _fmt(d.achieved_gamma), _fmt(d.spectral_radius, 6), f"{d.solve_time:.3f}",
-                 _fmt(d.F)] for i, d in enumerate(designs)]
+                 _fmt(d.achieved_gamma), _fmt(d.optimality_gap), _fmt(d.spectral_radius, 6),
+                 f"{d.solve_time:.3f}", _fmt(d.F)] for i, d in enumerate(designs)]
         say(_table(rows, ["method", "certified gamma", "achieved gamma",
-                          "spectral radius", "time (s)", "F"]))
+                          "gap (achieved / lower bound)", "spectral radius", "time (s)",
+                          "F"]))
 
     progress("per-mode and network H∞ norms")
     say("\nH-infinity norms (per mode in the order of the eigenvalues; network direct)")
