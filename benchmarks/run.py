@@ -351,7 +351,7 @@ def case_scale(graph, n, seed=1):
             **{"report_" + k: v for k, v in _report_dict(rep).items()}}
 
 
-def case_exact(graph, n, seed=1):
+def case_exact(graph, n, seed=1, routes=("factor", "matvec")):
     """Forced oracle routes against the dense route (every eigenvalue, every mode)."""
     from hinf_tracking.spectral_norm import network_norm
     from hinf_tracking.spectrum import BreveSpectrum
@@ -360,7 +360,7 @@ def case_exact(graph, n, seed=1):
     t_ref, (ref, _, lam_ref) = timed(lambda: ht.ModeFamily(prob, F_PAPER).network_norm())
     out = {"graph": graph, "followers": n, "dense": float(ref), "dense_s": t_ref,
            "dense_lam": float(lam_ref), "routes": {}}
-    for route in ("factor", "matvec"):
+    for route in routes:
         def once():
             spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, route=route,
                                  progress=False)
@@ -565,8 +565,11 @@ def bench_issue10(q):
             res["scale"].append(r)
             print(f"  {graph} {n:>9,}: {json.dumps(r)[:400]}", flush=True)
     for graph, seed in (("er", 1), ("rgg", 2)):
-        r = run_case("exact", 180, graph=graph, n=500 if q else 3000, seed=seed)
-        res["exact"].append(r)
+        for route in ("factor", "matvec"):      # one guarded process per route
+            r = run_case("exact", 180, graph=graph, n=500 if q else 3000, seed=seed,
+                         routes=[route])
+            r["route"] = route
+            res["exact"].append(r)
         print(f"  exactness {graph}: {json.dumps(r)[:400]}", flush=True)
     for n, dense in ((500, True),) if q else ((2000, True), (10_000, False)):
         r = run_case("interior", 180, n=n, dense_check=dense)
@@ -579,15 +582,16 @@ def bench_issue10(q):
     return res
 
 
-ISSUE11_BUDGET_S = {6: 15, 12: 30, 24: 45, 48: 60}
+ISSUE11_BUDGET_S = {6: 10, 12: 20, 24: 30, 48: 45}
 ISSUE11_METHODS = ("theorem2", "spectrum", "auto", "tune", "nelder_mead")
+PARTIAL = None          # a file the issue-11 rows are saved to after every case
 
 
 def bench_issue11(q):
     rows = []
     orders = [6] if q else [6, 12, 24, 48]
-    for graph in ("paper", "er20"):
-        for order in orders:
+    for order in orders:
+        for graph in ("paper", "er20"):
             budget = ISSUE11_BUDGET_S[order] if not q else 10
             lb = run_case("issue11", 120, graph=graph, order=order, method="lower_bound",
                           budget=budget)
@@ -595,7 +599,7 @@ def bench_issue11(q):
             print(f"  {graph} order {order}: lower bound {json.dumps(lb)[:200]}", flush=True)
             for method in ISSUE11_METHODS:
                 # guard: the budget plus the final certificate / exact norm
-                r = run_case("issue11", 1.5 * budget + 15, graph=graph, order=order,
+                r = run_case("issue11", 1.25 * budget + 10, graph=graph, order=order,
                              method=method, budget=budget)
                 if not r.get("timeout") and "error" not in r:
                     if r.get("achieved") is not None and lb.get("lower"):
@@ -603,6 +607,9 @@ def bench_issue11(q):
                         r["over_upper"] = r["achieved"] / lb["upper"]
                 rows.append(r)
                 print(f"  {graph} order {order} {method}: {json.dumps(r)[:300]}", flush=True)
+                if PARTIAL:
+                    with open(PARTIAL, "w") as fh:
+                        json.dump(rows, fh, default=float)
     return rows
 
 
@@ -701,8 +708,10 @@ def render_issue10(r):
             "| --- | ---: | ---: | --- | --- | ---: | --- | ---: | ---: | ---: |"]
     for x in r["issue10"]["exact"]:
         if x.get("timeout") or "error" in x:
-            out.append(f"| {x['graph'].upper()} | {x['n']:,} | "
-                       f"{'timeout' if x.get('timeout') else x['error']} | | | | | | | |")
+            what = (f"**timeout** (killed after {x['timeout_s']:.0f} s, dense reference "
+                    "included)" if x.get("timeout") else f"failed: {x['error']}")
+            out.append(f"| {x['graph'].upper()} | {x['n']:,} | {what} | "
+                       f"{x.get('route', 'factor, matvec')} | | | | | | |")
             continue
         for route, d in x["routes"].items():
             val = (f"{d['lower']:.10g}" if d["kind"] == "exact"
@@ -867,6 +876,8 @@ def main(argv=None):
             # the "before" of 10d: section 2 of the committed README block
             results["issue10"]["ring_before"] = _ring_before()
         if args.issue11:
+            global PARTIAL
+            PARTIAL = args.json and args.json + ".partial"
             print("\n[issue 11] high-dimensional leaders")
             results["issue11"] = bench_issue11(q)
         print()
