@@ -80,9 +80,9 @@ from types import MappingProxyType
 import numpy as np
 import scipy.linalg as sla
 
-from ._validation import as_choice, as_positive_float
+from ._validation import as_positive_float, as_problem, as_str_choice
 from .exceptions import (CertificateError, InfeasibleError, NotDetectableError,
-                         ParameterError)
+                         InputTypeError, ParameterError)
 from .norms import hinfnorm_abcd
 
 __all__ = ["LowerBound", "single_mode_lower_bound", "hinf_filter_gain",
@@ -205,6 +205,7 @@ def markov_lower_bound(problem, radius=1.0):
     >>> round(markov_lower_bound(ht.paper_example()), 6)     # ‖C B̂ω‖ = 0.15 * 1.5
     0.225
     """
+    problem = as_problem(problem)
     radius = _check_radius(radius)
     A = problem.leader_A / radius
     return _markov(A, problem.B_hat_w, problem.C_tilde, problem.C)
@@ -221,8 +222,11 @@ def _markov(A, B, Ct, C):
 
 
 def _check_radius(radius):
-    radius = as_positive_float(radius, "radius")
-    if radius > 1.0:
+    if isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer,
+                                                          np.floating)):
+        raise InputTypeError(f"radius must be a positive real number in (0, 1], got {radius!r}")
+    radius = float(radius)
+    if not 0 < radius <= 1.0:
         raise ParameterError(f"radius must be in (0, 1], got {radius}")
     return radius
 
@@ -611,7 +615,8 @@ def single_mode_lower_bound(problem, method="riccati", *, radius=1.0, rtol=1e-4,
     >>> round(b.lower, 4), bool(b.lower <= b.upper < 1.001 * b.lower)
     (0.225, True)
     """
-    as_choice(method, "method", ("riccati", "lmi", "both"))
+    problem = as_problem(problem)
+    as_str_choice(method, "method", ("riccati", "lmi", "both"))
     radius = _check_radius(radius)
     rtol = as_positive_float(rtol, "rtol")
     p_max = as_positive_float(p_max, "p_max")
@@ -726,6 +731,7 @@ def hinf_filter_gain(problem, gamma, radius=1.0):
     >>> L.shape
     (3, 1)
     """
+    problem = as_problem(problem)
     gamma = as_positive_float(gamma, "gamma")
     radius = _check_radius(radius)
     if not _detectable(problem, radius):

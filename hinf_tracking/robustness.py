@@ -149,7 +149,8 @@ def graph_links(adjacency, include_pinning=True):
     >>> graph_links(ht.PAPER_ADJACENCY)
     ((1, 0), (3, 0), (1, 2), (3, 4))
     """
-    mat = sp.csr_matrix(adjacency)
+    mat = sp.csr_matrix(topology.as_adjacency(adjacency))
+    include_pinning = as_flag(include_pinning, "include_pinning")
     pins = mat[:, [0]].tocoo()
     pin_links = sorted((int(i), 0) for i, w in zip(pins.row, pins.data) if w > 0)
     block = mat[1:, 1:]
@@ -181,11 +182,22 @@ def remove_links(adjacency, links):
     >>> remove_links(ht.PAPER_ADJACENCY, [(1, 2)])[1:3, 1:3].tolist()
     [[0.0, 0.0], [0.0, 0.0]]
     """
-    links = list(links)
+    checked = topology.as_adjacency(adjacency)
+    n = checked.shape[0]
+    try:
+        links = [(int(i), int(j)) for i, j in links]
+    except (TypeError, ValueError):
+        raise InputTypeError("links must be an iterable of (i, j) node pairs, got "
+                             f"{links!r}") from None
+    for i, j in links:
+        if not (1 <= i < n and 0 <= j < n) or i == j:
+            raise ParameterError(
+                f"links must name links of this graph: (follower i in 1..{n - 1}, node j "
+                f"in 0..{n - 1}, j != i); got ({i}, {j})")
     if sp.issparse(adjacency):
-        mat = sp.lil_matrix(adjacency, copy=True)
+        mat = sp.lil_matrix(checked, copy=True)
     else:
-        mat = np.array(adjacency, dtype=float, copy=True)
+        mat = np.array(checked, dtype=float, copy=True)
     for i, j in links:
         mat[i, j] = 0.0
         if j != 0:
