@@ -10,8 +10,8 @@ receives from node j (see :mod:`hinf_tracking.topology`).
 
 __version__ = "0.1.0"
 
-from . import (bounds, certificates, exceptions, family, graphs, robustness, spectral_norm,
-               spectrum, starts, study, switching, topology, tradeoff, tuning)
+from . import (bounds, certificates, exceptions, family, graphs, robustness, scaling,
+               spectral_norm, spectrum, starts, study, switching, topology, tradeoff, tuning)
 from .exceptions import *  # noqa: F401,F403  (every error class at top level)
 from .examples import PAPER_ADJACENCY, PAPER_LEADER_A, PAPER_PRINTED, paper_example
 from .family import ModeFamily
@@ -39,5 +39,5 @@ __all__ = [
     "simulate", "exceptions", "topology", "family", "certificates", "tuning",
     "single_mode_lower_bound", "link_failures", "NetworkNorm", "network_norm",
     "BreveSpectrum", "run_study", "certify_switching", "tradeoff", "bounds", "graphs",
-    "robustness", "spectral_norm", "spectrum", "starts", "study", "switching",
+    "robustness", "scaling", "spectral_norm", "spectrum", "starts", "study", "switching",
 ] + exceptions.__all__

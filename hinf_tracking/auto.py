@@ -5,8 +5,9 @@ A newcomer should not need to know which route works at which leader order.
 
 1. the LMI routes that are affordable at this order (Theorem 2 up to order
    48, the spectrum LMI up to order :data:`SPECTRUM_MAX_ORDER`, where one of its
-   solves takes seconds rather than minutes), each with its share of the
-   budget and its γ search stopped early on solver trouble;
+   solves takes seconds rather than minutes), on the balanced leader
+   (:mod:`hinf_tracking.scaling`), each with its share of the budget and its
+   γ search stopped early on solver trouble;
 2. a multi-start :func:`~hinf_tracking.tuning.tune` from the scalable Riccati
    starts of :mod:`hinf_tracking.starts` *and* the LMI gains found, with what
    is left of the budget;
@@ -100,14 +101,15 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt"):
             record(route, status="skipped: time limit")
             continue
         t1 = time.perf_counter()
-        try:
+        try:       # the balanced leader first (certified in the original coordinates)
             d = synthesize(problem, method=route, solver=solver, time_limit=share,
-                           warm_start=False)
+                           warm_start=False, balance=True)
         except (InfeasibleError, HinfTrackingError, ArithmeticError) as exc:
-            record(route, status=f"failed: {exc}", seconds=time.perf_counter() - t1)
+            record(route + " (balanced)", status=f"failed: {exc}",
+                   seconds=time.perf_counter() - t1)
             continue
         designs.append(d)
-        record(route, d, seconds=time.perf_counter() - t1)
+        record(route + " (balanced)", d, seconds=time.perf_counter() - t1)
     extra = [(f"{d.method} design", d.F) for d in designs]
     t1 = time.perf_counter()
     if left() > 0.5:

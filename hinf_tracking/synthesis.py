@@ -422,9 +422,13 @@ def _spectrum_lams(problem, max_modes, lambda_range=None):
     if lambda_range is not None:
         a, b = lambda_range
         return (np.array([a]), False) if a == b else (np.array([a, b]), True)
-    unique, _ = unique_eigenvalues(np.real(problem.eigenvalues), 1e-9)
-    if unique.size <= max_modes:
-        return unique, False
+    from .spectral_norm import spectrum_route
+
+    if spectrum_route(problem) is None:          # every eigenvalue is affordable
+        unique, _ = unique_eigenvalues(np.real(problem.eigenvalues), 1e-9)
+        if unique.size <= max_modes:
+            return unique, False
+    # the affine-in-λ form needs only the ends of the spectrum
     lo, hi = problem.lambda_extremes
     return np.array([lo, hi]), True
 
@@ -539,7 +543,7 @@ def _check_common(problem, gamma, eps, method, p_max, rtol, *, what=None):
 def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt", *,
                p_max=DEFAULT_P_MAX, rtol=1e-3, route="bisection", max_modes=50,
                warm_start=True, time_limit=None, radius=None, lambda_range=None,
-               **solver_options):
+               balance=False, **solver_options):
     """Design the estimator gain F with a certificate.
 
     Parameters
@@ -575,6 +579,10 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     time_limit : float, optional
         Seconds for the γ search; when spent, the best certified γ so far is
         returned (its status says so).
+    balance : bool, optional
+        Solve the LMIs for the leader balanced by a diagonal similarity and
+        certify the mapped solution in the original coordinates
+        (:mod:`hinf_tracking.scaling`); unconstrained designs only.
     radius : float, optional
         0 < r <= 1: every mode's spectral radius is certified below r (the
         tracking error decays at least like r^k), by disk LMIs beside the
@@ -651,6 +659,16 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     lambda_range = _check_lambda_range(problem, lambda_range)
     extra = dict(radius=radius, lambda_range=lambda_range)
     constrained = radius is not None or lambda_range is not None
+    if as_flag(balance, "balance"):
+        if constrained:
+            raise ParameterError("balance=True is available for the unconstrained designs "
+                                 "only (radius and lambda_range must be None)")
+        from .scaling import balanced_synthesize
+
+        return balanced_synthesize(problem, lambda scaled, factor: synthesize(
+            scaled, gamma, eps, method, solver, p_max=p_max * factor, rtol=rtol, route=route,
+            max_modes=max_modes, warm_start=warm_start, time_limit=time_limit,
+            **solver_options), method)
     check_solver(solver, solver_options)
     t0 = time.perf_counter()
     if method == "theorem2":

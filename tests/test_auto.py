@@ -66,7 +66,7 @@ def test_tune_time_limit_is_respected(paper):
 def test_auto_on_the_paper_example_reports_every_route(paper):
     d = ht.synthesize(paper, method="auto", time_limit=30)
     routes = {r["route"]: r for r in d.details["auto_report"]}
-    assert {"theorem2", "spectrum", "tune (multi-start)"} <= set(routes)
+    assert {"theorem2 (balanced)", "spectrum (balanced)", "tune (multi-start)"} <= set(routes)
     certified = [r["gamma"] for r in routes.values() if np.isfinite(r["gamma"])]
     assert d.gamma == pytest.approx(min(certified))
     assert independent_network_norm(paper, d.F) <= d.gamma * (1 + 1e-7)
