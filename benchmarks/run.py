@@ -498,7 +498,7 @@ def case_issue11(graph, order, method, budget):
 
             stopped = False
             for _, F0 in starts:
-                # each start gets an equal share of what is left of the budget
+                # the starts in turn until the budget is spent (the first may use it all)
                 try:
                     minimize(obj, F0.ravel(), method="Nelder-Mead",
                              options={"maxfev": 200 * F0.size, "xatol": 1e-8, "fatol": 1e-10})
@@ -565,11 +565,9 @@ def bench_issue10(q):
             res["scale"].append(r)
             print(f"  {graph} {n:>9,}: {json.dumps(r)[:400]}", flush=True)
     for graph, seed in (("er", 1), ("rgg", 2)):
-        for route in ("factor", "matvec"):      # one guarded process per route
-            r = run_case("exact", 180, graph=graph, n=500 if q else 3000, seed=seed,
-                         routes=[route])
-            r["route"] = route
-            res["exact"].append(r)
+        # one guarded process for the dense reference and both forced routes
+        r = run_case("exact", 180, graph=graph, n=500 if q else 3000, seed=seed)
+        res["exact"].append(r)
         print(f"  exactness {graph}: {json.dumps(r)[:400]}", flush=True)
     for n, dense in ((500, True),) if q else ((2000, True), (10_000, False)):
         r = run_case("interior", 180, n=n, dense_check=dense)
