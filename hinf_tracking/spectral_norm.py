@@ -22,8 +22,10 @@ eigenvalues near the places where g comes close to its maximum matter, so
    search goes on until every interval is excluded or a window.
 
 The result is **exact** when every window's eigenvalues are proven complete
-(the dense route, or inertia counts): then no eigenvalue of a non-excluded
-interval was missed and the norm is ``max g`` over the eigenvalues found.
+(the dense route, or inertia counts) and located well enough that the
+validated variation of g over their error bounds is at most
+:data:`EXACT_RTOL` relative: then no eigenvalue of a non-excluded interval was
+missed and the norm is ``max g`` over the eigenvalues found.
 Otherwise (the matvec route of huge expander-like graphs) it is a certified
 **bracket** ``[lower, upper]``: ``lower`` is g at an actual eigenvalue (a
 Ritz value, less the validated variation over its residual bound), and
@@ -44,7 +46,7 @@ from ._validation import (as_positive_float, as_positive_int, as_problem, as_pro
 from .exceptions import InputTypeError, NormComputationError, ParameterError
 
 __all__ = ["network_norm", "NetworkNorm", "InexactNormError", "spectrum_route",
-           "KNOWN_BANDED_MAX"]
+           "KNOWN_BANDED_MAX", "KNOWN_DENSE_MAX"]
 
 _LEAF = 16          # intervals with at most this many eigenvalues become windows
 _SAFETY = 1e-9      # relative allowance in every comparison with `best`
@@ -196,6 +198,11 @@ def _source(problem, spectrum):
     return _KnownSpectrum(problem.eigenvalues)
 
 
+#: a value from eigenvalues known to within an error is called exact when the
+#: validated variation of g over that error is at most this (relative)
+EXACT_RTOL = 1e-9
+#: graphs up to this many followers take every eigenvalue (dense LAPACK)
+KNOWN_DENSE_MAX = 3000
 #: sparse graphs up to this many followers whose D̆ is banded after reverse
 #: Cuthill-McKee take every eigenvalue (LAPACK's banded solver is cheap there)
 KNOWN_BANDED_MAX = 20000
@@ -211,7 +218,7 @@ def spectrum_route(problem):
     products otherwise).
     """
     problem = as_problem(problem)
-    if not problem.is_sparse or problem.n_followers <= 2000:
+    if not problem.is_sparse or problem.n_followers <= KNOWN_DENSE_MAX:
         return None
     spec = problem.spectrum
     if spec.route == "dense" or (spec.route == "banded"
@@ -361,7 +368,10 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         bar.close()
     # what remains unproven: intervals left on the heap, settled intervals and
     # the eigenvalues known only to within an error
-    exact = best == np.inf or (proven_complete and not heap)
+    # eigenvalues found only to within an error make the value a bracket unless
+    # that error moves g by at most EXACT_RTOL (validated variation bound)
+    resolved = not highs or max(highs) <= best * (1 + EXACT_RTOL)
+    exact = best == np.inf or (proven_complete and not heap and resolved)
     if exact:
         lower = upper = best
     else:

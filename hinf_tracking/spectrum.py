@@ -532,13 +532,20 @@ class _SparseBlock:
         t_max, r_max = float(theta[0]), _kahan(R, [0], slack)
         hi, how_hi, rig = g_hi, "Gershgorin", True
         if self.nonneg:
-            y = np.abs(V[:, 0])
-            y = y + 1e-3 * np.max(y)     # a positive vector near the Perron vector
-            ratio = (self.D @ y) / y
-            cw = float(np.max(ratio)) * (1.0 + 8.0 * _EPS) + 8 * _EPS
+            # positive vectors near the Perron vector: the Ritz vector itself
+            # (tight, when it is positive) and shifted copies (always positive);
+            # every one gives a valid bound, the smallest is kept
+            x = np.abs(V[:, 0])
+            cw, t_low = np.inf, -np.inf
+            for shift in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):
+                y = x + shift * np.max(x)
+                if not np.all(y > 0):
+                    continue
+                ratio = (self.D @ y) / y
+                cw = min(cw, float(np.max(ratio)) * (1.0 + 8.0 * _EPS) + 8 * _EPS)
+                t_low = max(t_low, float(np.min(ratio)) * (1.0 - 8.0 * _EPS))
             if cw < hi:
                 hi, how_hi = cw, "Collatz-Wielandt ρ(D̆) <= max (D̆y)_i / y_i"
-            t_low = float(np.min(ratio)) * (1.0 - 8.0 * _EPS)
         else:
             t_low = -np.inf
         lo = max(t_max - r_max, t_low)

@@ -369,6 +369,7 @@ def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
         rmax = 1.0
     else:
         rmax = float(radius_max)
+    limits = {"rmax": rmax}
 
     def f_only(x):
         # the exact network norm inside the decay-rate bound, inf outside; one
@@ -377,7 +378,7 @@ def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
             raise _OutOfTime
         evals[0] += 1
         fam = family.with_gain(x.reshape(shape))
-        if np.max(fam.spectral_radii(lams)) > rmax:
+        if np.max(fam.spectral_radii(lams)) > limits["rmax"]:
             return np.inf
         val = float(np.max(fam.curve(lams)[0]))
         if val < best["f"]:
@@ -388,33 +389,12 @@ def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
     f_only(F0.ravel())
     x = F0.ravel()
     stages = []
-    if not np.isfinite(f0):
-        res = opt.minimize(radius, x, method="Nelder-Mead",
-                           options={"maxiter": 50 * maxiter, "xatol": 1e-10,
-                                    "fatol": 1e-12})
-        stages.append(f"stabilise: spectral radius {res.fun:.6g}")
-        rmax = 1.0 if radius_max == "F0" else rmax
-        stable = bool(np.all(family.with_gain(res.x.reshape(shape)).classify(lams)[0]
-                             == STABLE))
-        if not stable or res.fun > rmax:
-            raise InfeasibleError("F0 does not stabilise the modes and no stabilising "
-                                  "gain was found from it", status=stages[-1],
-                                  hint="start from an LMI design: synthesize(problem).F")
-        x = res.x
-        f_only(x)
     try:
-        res = _sqp_stage(family, best["x"], lams, rmax, maxiter, f_only)
-        stages.append(f"SQP: {res.nit} iterations")
-        if polish:
-            scale = np.maximum(np.abs(best["x"]), 1e-3)
-            simplex = np.vstack([best["x"]] + [best["x"] + 0.05 * scale[i] * np.eye(x.size)[i]
-                                               for i in range(x.size)])
-            res = opt.minimize(f_only, best["x"], method="Nelder-Mead",
-                               options={"maxiter": maxiter * x.size, "xatol": 1e-9,
-                                        "fatol": 1e-12, "initial_simplex": simplex})
-            stages.append(f"Nelder-Mead: {res.nit} iterations")
+        _tune_stages(family, lams, shape, x, f0, limits, radius_max, radius, f_only, best,
+                     maxiter, polish, stages)
     except _OutOfTime:
         stages.append("stopped: time limit")
+    rmax = limits["rmax"]
     F = best["x"].reshape(shape)
     final = family.with_gain(F)
     if large:
@@ -431,3 +411,36 @@ def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
                   solve_time=time.perf_counter() - t0, iterations=evals[0],
                   details={"F0": F0, "f0": f0, "radius_max": rmax,
                            "spectral_radius": float(np.max(final.spectral_radii(lams)))})
+
+
+def _tune_stages(family, lams, shape, x, f0, limits, radius_max, radius, f_only, best,
+                 maxiter, polish, stages):
+    """The stages of one tuning run (stabilise if needed, SQP, Nelder-Mead).
+
+    ``limits["rmax"]`` is the decay-rate bound that `f_only` enforces.
+    """
+    if not np.isfinite(f0):
+        res = opt.minimize(radius, x, method="Nelder-Mead",
+                           options={"maxiter": 50 * maxiter, "xatol": 1e-10,
+                                    "fatol": 1e-12})
+        stages.append(f"stabilise: spectral radius {res.fun:.6g}")
+        if radius_max == "F0":
+            limits["rmax"] = 1.0
+        stable = bool(np.all(family.with_gain(res.x.reshape(shape)).classify(lams)[0]
+                             == STABLE))
+        if not stable or res.fun > limits["rmax"]:
+            raise InfeasibleError("F0 does not stabilise the modes and no stabilising "
+                                  "gain was found from it", status=stages[-1],
+                                  hint="start from an LMI design: synthesize(problem).F")
+        x = res.x
+        f_only(x)
+    res = _sqp_stage(family, best["x"], lams, limits["rmax"], maxiter, f_only)
+    stages.append(f"SQP: {res.nit} iterations")
+    if polish:
+        scale = np.maximum(np.abs(best["x"]), 1e-3)
+        simplex = np.vstack([best["x"]] + [best["x"] + 0.05 * scale[i] * np.eye(x.size)[i]
+                                           for i in range(x.size)])
+        res = opt.minimize(f_only, best["x"], method="Nelder-Mead",
+                           options={"maxiter": maxiter * x.size, "xatol": 1e-9,
+                                    "fatol": 1e-12, "initial_simplex": simplex})
+        stages.append(f"Nelder-Mead: {res.nit} iterations")

@@ -58,19 +58,20 @@ def test_paper_example_is_exact_and_reports_how():
     assert ht.NetworkClosedLoop(prob, F_PAPER).hinfnorm("spectral")[0] == res.value
 
 
-@pytest.mark.parametrize("make", [
-    lambda: erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1),
-    lambda: random_geometric_adjacency(3000, 6.0, 0.01, seed=2),
-])
-def test_random_graphs_of_a_few_thousand_agree_with_the_dense_route(make):
-    prob = paper_leader(make())
+def test_random_graphs_of_a_few_thousand_agree_with_the_dense_route():
+    # Erdős–Rényi: every eigenvalue (the default route at this size), exclusion
+    # saves the norms; random geometric: the factorisation route with counts
+    prob = paper_leader(erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1))
     ref, _ = dense_reference(prob, F_PAPER)
-    res, spec = oracle_norm(prob, F_PAPER)
-    assert spec.route in ("factor", "banded", "dense")
-    assert res.exact
-    assert res.value == pytest.approx(ref, rel=1e-9)
-    # far fewer norms than distinct modes: only where g can be largest
-    assert res.norm_evaluations < prob.n_followers
+    res = ht.NetworkClosedLoop(prob, F_PAPER).norm_report()
+    assert res.exact and res.value == pytest.approx(ref, rel=1e-12)
+    assert res.norm_evaluations < prob.n_followers / 4
+    prob = paper_leader(random_geometric_adjacency(3000, 6.0, 0.01, seed=2))
+    ref, _ = dense_reference(prob, F_PAPER)
+    res, spec = oracle_norm(prob, F_PAPER, route="factor")
+    assert spec.route == "factor"
+    assert res.lower <= ref * (1 + 1e-9) and ref <= res.upper * (1 + 1e-9)
+    assert res.exact and res.value == pytest.approx(ref, rel=1e-9)
 
 
 def test_matvec_route_gives_a_certified_bracket_containing_the_dense_value():
