@@ -189,7 +189,45 @@ class _OracleSpectrum:
         a = a - self.pad_low if a <= self.lo else a
         b = b + self.pad_top if b >= self.hi else b
         w = self.spec.eigenvalues_in(a, b)
-        return np.asarray(w.values, float), np.asarray(w.errors, float), bool(w.complete)
+        values, errors = np.asarray(w.values, float), np.asarray(w.errors, float)
+        if w.complete:
+            errors = _quadratic_errors(values, errors, a, b)
+        return values, errors, bool(w.complete)
+
+
+def _quadratic_errors(values, errors, a, b):
+    """Sharper error bounds for a *complete* window (every eigenvalue of [a, b] found).
+
+    Ritz values whose residual intervals overlap form clusters.  A cluster C
+    with residual bound ``r_C = sqrt(Σ r_i²)`` lies at a distance ``δ_C`` from
+    every other eigenvalue (the other clusters' intervals, and the window's
+    ends, beyond which no eigenvalue of the window lies); when ``δ_C > r_C`` the
+    quadratic residual bound of the symmetric eigenproblem gives
+    ``|θ_i - λ_i| <= r_C² / δ_C`` (Kato-Temple; Mathias, SIMAX 19, 1998), much
+    smaller than ``r_C`` near the boundary where g is sensitive to λ.
+    """
+    if values.size == 0:
+        return errors
+    order = np.argsort(values)
+    v, e = values[order], errors[order]
+    clusters, start = [], 0
+    for k in range(1, v.size + 1):
+        if k == v.size or v[k] - e[k] > v[k - 1] + e[k - 1]:
+            clusters.append((start, k))
+            start = k
+    out = e.copy()
+    for idx, (i, j) in enumerate(clusters):
+        lo_c, hi_c = v[i] - e[i], v[j - 1] + e[j - 1]
+        left = v[clusters[idx - 1][1] - 1] + e[clusters[idx - 1][1] - 1] if idx else a
+        right = v[clusters[idx + 1][0]] - e[clusters[idx + 1][0]] \
+            if idx + 1 < len(clusters) else b
+        delta = min(lo_c - left, right - hi_c)
+        r_c = float(np.sqrt(np.sum(e[i:j] ** 2)))
+        if delta > r_c > 0:
+            out[i:j] = np.minimum(e[i:j], r_c ** 2 / delta)
+    result = np.empty_like(out)
+    result[order] = out
+    return result
 
 
 def _source(problem, spectrum):
@@ -288,7 +326,7 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     lo, hi, lam_lo, lam_hi, err_lo, err_hi = src.enclosure()
     used = {}                      # eigenvalue -> (g, fpeak)
 
-    def at_eigs(values, errors):
+    def at_eigs(values, errors, track_high=True):
         """g at computed eigenvalues: (point value, validated lower bound, λ, fpeak)
         of the best one; `errors` bound the distance to the true eigenvalues."""
         values = np.asarray(values, float)
@@ -296,17 +334,22 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
             return -np.inf, -np.inf, np.nan, np.nan
         norms, fpeaks = family.curve(values)
         lows = norms.copy()
-        for k in np.flatnonzero(np.asarray(errors) > 0):   # not exactly an eigenvalue
+        for k in np.flatnonzero((np.asarray(errors) > 0) & np.isfinite(norms)):
+            # not exactly an eigenvalue: the validated variation over its error
             lows[k] = norms[k] - family.variation_bound(values[k], errors[k])
-            highs.append(norms[k] + family.variation_bound(values[k], errors[k]))
+            if track_high:
+                highs.append(norms[k] + family.variation_bound(values[k], errors[k]))
         for v, n_, f_ in zip(values, norms, fpeaks):
             used[float(v)] = (float(n_), float(f_))
         k = int(np.argmax(norms))
         return float(norms[k]), float(np.max(lows)), float(values[k]), float(fpeaks[k])
 
     highs = []                     # g + validated variation at inexact eigenvalues
+    # with counts, the ends' own windows (which always remain) give their
+    # eigenvalues' final error bounds; without, the enclosures' errors stand
     best, best_low, best_lam, best_f = at_eigs(np.array([lam_lo, lam_hi]),
-                                               np.array([err_lo, err_hi]))
+                                               np.array([err_lo, err_hi]),
+                                               track_high=not src.can_count)
 
     def improve(vals, errs):
         nonlocal best, best_low, best_lam, best_f
