@@ -8,7 +8,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    ?= hinf_tracking_out
 
-.PHONY: demo test bench docs clean
+.PHONY: demo test test-slow bench docs clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,10 @@ demo: $(VENV)/.installed
 
 test: $(VENV)/.installed-test
 	MPLBACKEND=Agg $(BIN)/python -m pytest
+
+# the slow-marked tests (each has a faster test of the same behaviour in make test)
+test-slow: $(VENV)/.installed-test
+	MPLBACKEND=Agg $(BIN)/python -m pytest -m slow tests
 
 bench: $(VENV)/.installed
 	$(BIN)/python benchmarks/run.py
