@@ -9,9 +9,11 @@ them at once.
 
 * :func:`dare_start`: the Kalman (DARE) observer gain of (Â, C̃), scaled by the
   best of a few centres of ``[s_min, s_max]``.
-* :func:`low_gain_start`: the modified-ARE (low-gain) gain of You & Xie [1]_,
-  whose Lyapunov certificate guarantees ``Â - s K C̃`` Schur for every s in
-  ``[1 - δ, 1 + δ]``; scaled so that the whole of ``[s_min, s_max]`` fits.
+* :func:`low_gain_start`: the modified-ARE (low-gain) gain of You & Xie [1]_
+  (the Riccati design of [2]_), whose Lyapunov certificate guarantees
+  ``Â - s K C̃`` Schur for every s in ``[1 - δ, 1 + δ]``; scaled so that the
+  whole of ``[s_min, s_max]`` fits.  The admissible δ is limited by the
+  Mahler measure of Â's unstable eigenvalues [3]_.
 * :func:`hinf_filter_start`: the central H∞ filter gain of
   :mod:`hinf_tracking.bounds` at a level slightly above γ_single, rescaled
   for the spectrum.
