@@ -180,10 +180,18 @@ class _OracleSpectrum:
         err_lo = max(lo.hi - lo.value, lo.value - lo.lo)
         return self.lo, self.hi, float(lo.value), float(lam_max), float(err_lo), float(err_hi)
 
+    def _inertia(self, x):
+        # neighbouring intervals share their ends: one factorisation per point
+        if x not in self._below:
+            self._below[x] = self.spec.inertia(x)
+        return self._below[x]
+
     def count(self, a, b):
+        """Eigenvalues in [a, b] (as BreveSpectrum.count_in, each end factorised once)."""
         if not self.can_count:
             return None
-        return int(self.spec.count_in(a, b))
+        at_b = self._inertia(b)
+        return int(at_b.negative + at_b.zero - self._inertia(a).negative)
 
     def window(self, a, b):
         a = a - self.pad_low if a <= self.lo else a
