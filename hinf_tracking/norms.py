@@ -268,9 +268,57 @@ def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability
     if not np.isfinite(gpeak):
         # stable by our rule but inside AB13DD's own boundary threshold
         return _peak_search(A, B, C, D, discrete, dt)
+    if np.isfinite(fpeak):
+        gpeak, fpeak = _polish(A, B, C, D, discrete, float(gpeak), float(fpeak))
     if discrete and np.isfinite(fpeak):
         fpeak = fpeak / as_dt_value(dt)
     return float(gpeak), float(fpeak)
+
+
+#: poles closer than this to the boundary get AB13DD's peak polished
+POLISH_DISTANCE = 1e-3
+
+
+def _polish(A, B, C, D, discrete, gpeak, fpeak):
+    """Refine AB13DD's peak for lightly damped systems (poles within
+    :data:`POLISH_DISTANCE` of the boundary).
+
+    There AB13DD (tol 1e-10) was measured to return a peak up to 1e-3 too low
+    (a mode with 1 - ρ = 1.1e-5: 7.9215 where σ_max reaches 7.9317), and to
+    vary by that much between matrices equal to 1e-16.  Every evaluation of
+    σ_max(G(e^{jω})) is a true lower bound of the norm, so the larger of AB13DD's
+    value and a local maximisation around its peak and around the frequencies of
+    the poles nearest the boundary is returned.
+    """
+    import scipy.optimize as opt
+
+    ev = np.linalg.eigvals(A)
+    dist = 1.0 - np.abs(ev) if discrete else -ev.real
+    near = np.flatnonzero(dist < POLISH_DISTANCE)
+    if near.size == 0:
+        return gpeak, fpeak
+    n = A.shape[0]
+    eye = np.eye(n)
+
+    def sigma(w):
+        z = np.exp(1j * w) if discrete else 1j * w
+        return float(sla.svdvals(C @ np.linalg.solve(z * eye - A, B) + D)[0])
+
+    top = np.pi if discrete else np.inf
+    centres = [(fpeak, max(abs(fpeak), float(np.min(dist[near])), 1e-12))]
+    for k in near[np.argsort(dist[near])][:2]:
+        w0 = float(abs(np.angle(ev[k])) if discrete else abs(ev[k].imag))
+        centres.append((w0, max(20.0 * float(dist[k]), 1e-12)))
+    best_g, best_w = gpeak, fpeak
+    for w0, half in centres:
+        lo, hi = max(0.0, w0 - half), min(top, w0 + half)
+        if not hi > lo:
+            continue
+        res = opt.minimize_scalar(lambda w: -sigma(w), bounds=(lo, hi), method="bounded",
+                                  options={"xatol": 1e-6 * (hi - lo)})
+        if -res.fun > best_g:
+            best_g, best_w = float(-res.fun), float(res.x)
+    return best_g, best_w
 
 
 def _as_statespace(sys):
