@@ -206,18 +206,24 @@ def unstable_fpeak(ev, classes, discrete, dt):
     return float("nan")
 
 
+def _sigma_max(A, B, C, D, discrete):
+    """ω -> σ_max(G(e^{jω})) (discrete) or σ_max(G(jω)): a lower bound of the norm."""
+    eye = np.eye(A.shape[0])
+
+    def sigma(w):
+        z = np.exp(1j * w) if discrete else 1j * w
+        return float(sla.svdvals(C @ np.linalg.solve(z * eye - A, B) + D)[0])
+
+    return sigma
+
+
 def _peak_search(A, B, C, D, discrete, dt):
     """σ_max at and around the poles nearest the boundary: a fallback for the
     rare stable system within AB13DD's own boundary threshold."""
     import scipy.optimize as opt
 
     ev = np.linalg.eigvals(A)
-    n = A.shape[0]
-
-    def sigma(w):
-        z = np.exp(1j * w) if discrete else 1j * w
-        return float(sla.svdvals(C @ np.linalg.solve(z * np.eye(n) - A, B) + D)[0])
-
+    sigma = _sigma_max(A, B, C, D, discrete)
     best, where = -1.0, 0.0
     dist = 1.0 - np.abs(ev) if discrete else -ev.real
     for k in np.argsort(dist)[:4]:
@@ -297,13 +303,7 @@ def _polish(A, B, C, D, discrete, gpeak, fpeak):
     near = np.flatnonzero(dist < POLISH_DISTANCE)
     if near.size == 0:
         return gpeak, fpeak
-    n = A.shape[0]
-    eye = np.eye(n)
-
-    def sigma(w):
-        z = np.exp(1j * w) if discrete else 1j * w
-        return float(sla.svdvals(C @ np.linalg.solve(z * eye - A, B) + D)[0])
-
+    sigma = _sigma_max(A, B, C, D, discrete)
     top = np.pi if discrete else np.inf
     centres = [(fpeak, max(abs(fpeak), float(np.min(dist[near])), 1e-12))]
     for k in near[np.argsort(dist[near])][:2]:
