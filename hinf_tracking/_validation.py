@@ -40,24 +40,7 @@ def as_matrix(value, name, shape=None, allow_empty=False):
     """
     if sp.issparse(value):
         value = value.toarray()
-    if isinstance(value, (str, bytes)) or value is None:
-        raise InputTypeError(
-            f"{name} must be a real numeric array, got {type(value).__name__}")
-    try:
-        arr = np.asarray(value)
-    except Exception as exc:  # ragged lists and the like
-        raise InputTypeError(
-            f"{name} must be a real numeric array, got {type(value).__name__} "
-            f"that numpy cannot read ({exc})") from None
-    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number)
-                                   or arr.dtype == bool):
-        raise InputTypeError(
-            f"{name} must be a real numeric array, got dtype {arr.dtype}")
-    if np.iscomplexobj(arr):
-        if np.any(arr.imag != 0):
-            raise InputTypeError(f"{name} must be real, got complex entries")
-        arr = arr.real
-    arr = arr.astype(float)
+    arr = np.array(_real_array(value, name), dtype=float)     # our own copy
     if arr.ndim == 0:
         arr = arr.reshape(1, 1)
     elif arr.ndim == 1:
