@@ -80,6 +80,7 @@ from types import MappingProxyType
 import numpy as np
 import scipy.linalg as sla
 
+from ._threads import single_threaded_blas
 from ._validation import as_positive_float, as_problem, as_str_choice
 from .exceptions import (CertificateError, InfeasibleError, NotDetectableError,
                          InputTypeError, ParameterError)
@@ -560,6 +561,7 @@ def _lmi_route(problem, radius, p_max, solver, options):
     return norm, L, info
 
 
+@single_threaded_blas
 def single_mode_lower_bound(problem, method="riccati", *, radius=1.0, rtol=1e-4,
                             p_max=1e6, solver="cvxopt", **solver_options):
     """γ_single = inf over L of ``‖(Â - L C̃, B̂ω, C, 0)‖∞``: a lower bound on every
@@ -697,6 +699,7 @@ def _stabilising_gain(problem, radius):
     return radius * L @ W
 
 
+@single_threaded_blas
 def hinf_filter_gain(problem, gamma, radius=1.0):
     """The central H∞ filter gain L with ``‖((Â - LC̃)/r, B̂ω, C, 0)‖∞ < γ``.
 

@@ -29,6 +29,7 @@ import numpy as np
 
 from ._validation import (as_dt_value, as_gain, as_nonneg_float, as_problem, as_progress,
                           as_scalar, as_stability_tol, as_tol, as_vector)
+from ._threads import small_dense
 from .exceptions import InputTypeError
 from .norms import STABLE, hinfnorm_abcd, pole_classes, unstable_fpeak
 
@@ -239,16 +240,22 @@ class ModeFamily:
         lams = _lams(lams)
         if lams.size == 0:
             return np.zeros(0)
-        return np.max(np.abs(np.linalg.eigvals(self.matrices(lams))), axis=1)
+        with small_dense(self._problem.order):
+            return np.max(np.abs(np.linalg.eigvals(self.matrices(lams))), axis=1)
 
     def classify(self, lams):
         """Per-λ stability class (the worst pole's) and the eigenvalues, batched."""
         lams = _lams(lams)
-        ev, classes = pole_classes(self.matrices(lams), True, self._stability_tol)
+        with small_dense(self._problem.order):
+            ev, classes = pole_classes(self.matrices(lams), True, self._stability_tol)
         return np.max(classes, axis=-1), ev, classes
 
     # -- norms -------------------------------------------------------------------------
     def _compute(self, lams, progress):
+        with small_dense(self._problem.order):
+            return self._compute_all(lams, progress)
+
+    def _compute_all(self, lams, progress):
         worst, ev, classes = self.classify(lams)
         dt = self._problem.dt
         out = []

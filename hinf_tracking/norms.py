@@ -76,6 +76,7 @@ ControlSystems.jl.
 import numpy as np
 import scipy.linalg as sla
 
+from ._threads import small_dense
 from ._validation import as_dt_value, as_stability_tol, as_tol, is_discrete_dt
 from .exceptions import NormComputationError, NotLTIError, ParameterError, SolverNotInstalledError
 
@@ -252,6 +253,11 @@ def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability
     B = np.asarray(B, dtype=float)
     C = np.asarray(C, dtype=float)
     D = np.asarray(D, dtype=float)
+    with small_dense(A.shape[0]):       # one BLAS thread: see hinf_tracking._threads
+        return _hinfnorm_abcd(A, B, C, D, dt, tol, stability_tol, check_stability)
+
+
+def _hinfnorm_abcd(A, B, C, D, dt, tol, stability_tol, check_stability):
     discrete = is_discrete_dt(dt)
     n = A.shape[0]
     p, m = D.shape

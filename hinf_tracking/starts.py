@@ -38,6 +38,7 @@ References
 import numpy as np
 import scipy.linalg as sla
 
+from ._threads import single_threaded_blas
 from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int,
                           as_problem, as_scalar, as_vector, require_undirected)
 from .exceptions import DimensionError, InfeasibleError, NotDetectableError, ParameterError
@@ -112,6 +113,7 @@ def _centres(s_min, s_max):
             "arithmetic": 0.5 * (s_min + s_max)}
 
 
+@single_threaded_blas
 def dare_start(problem, process_cov=None, noise_cov=None):
     """The Kalman/DARE observer gain of (Â, C̃), scaled for the spectrum.
 
@@ -211,6 +213,7 @@ def _solve_mare(A, C, Q, R, theta, max_iter=500, rtol=1e-9):
     return None, f"no convergence in {max_iter} iterations"
 
 
+@single_threaded_blas
 def low_gain_start(problem, delta=None, *, q=1.0, noise_cov=None, max_iter=500,
                    return_info=False):
     """The modified-ARE (low-gain) gain with a gain margin covering the spectrum.
@@ -344,6 +347,7 @@ def low_gain_start(problem, delta=None, *, q=1.0, noise_cov=None, max_iter=500,
         hint="try a smaller q, a larger max_iter, or an explicit delta")
 
 
+@single_threaded_blas
 def hinf_filter_start(problem, *, radius=0.98, gamma_factor=1.05,
                       radius_ladder=(0.98, 0.9, 0.7)):
     """The central H∞ filter gain of :mod:`.bounds`, rescaled for the spectrum.
@@ -433,6 +437,7 @@ def hinf_filter_start(problem, *, radius=0.98, gamma_factor=1.05,
     return np.array(best, dtype=float)
 
 
+@single_threaded_blas
 def scalable_starts(problem, n_random=0, seed=None):
     """Every scalable start that succeeds, as ``[(name, F), ...]``.
 

@@ -35,6 +35,7 @@ import scipy.optimize as opt
 
 import numbers
 
+from ._threads import single_threaded_blas
 from ._validation import (as_flag, as_gain, as_nonneg_int, as_positive_float,
                           as_positive_int, as_problem, as_tol, require_undirected)
 from .exceptions import (HinfTrackingError, InfeasibleError, InputTypeError,
@@ -191,6 +192,7 @@ def observer_start(problem):
     return scales[int(np.argmin(radii))] * K
 
 
+@single_threaded_blas
 def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
          radius_max="F0", time_limit=None, n_random=0, seed=None):
     """Minimise the exact network H∞ norm over F, starting from F0.
