@@ -238,6 +238,32 @@ def _quadratic_errors(values, errors, a, b):
     return result
 
 
+def _variation_from(family, c, v, e):
+    """Bound on ``|g(λ) - g(v)|`` over ``|λ - v| <= e`` from the variation gains
+    ``(g, a, b, d)`` at c (:meth:`ModeFamily.variation_gains`), no new norm.
+
+    With ``δ = v - c`` and ``|δ| d < 1``, the same Woodbury expansion as for
+    the gains bounds the gains at v:
+    ``a_v <= a / (1 - |δ| d)``, ``b_v <= b / (1 - |δ| d)``,
+    ``d_v <= d / (1 - |δ| d)`` (e.g. ``C̃ H_v F = D_c + δ D_c (I - δ D_c)⁻¹ D_c``
+    with ``D_c = C̃ H_c F``), and the bound ``e a_v b_v / (1 - e d_v)`` of
+    :meth:`ModeFamily.variation_bound` is increasing in a_v, b_v, d_v.
+    Inf when not proven.
+    """
+    g, a, b, d = family.variation_gains(c)
+    allow = 1.0 + 1e-8                     # AB13DD's relative accuracy, as there
+    a, b, d = a * allow, b * allow, d * allow
+    delta = abs(v - c)
+    if not (np.isfinite(g) and np.isfinite(a) and np.isfinite(b) and np.isfinite(d)) \
+            or delta * d >= 1.0:
+        return float("inf")
+    f = 1.0 / (1.0 - delta * d)
+    a_v, b_v, d_v = a * f, b * f, d * f
+    if e * d_v * allow >= 1.0:
+        return float("inf")
+    return float(e * a_v * b_v * allow / (1.0 - e * d_v * allow))
+
+
 def _source(problem, spectrum):
     if spectrum is not None:
         return _OracleSpectrum(spectrum)
@@ -334,34 +360,70 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     lo, hi, lam_lo, lam_hi, err_lo, err_hi = src.enclosure()
     used = {}                      # eigenvalue -> (g, fpeak)
 
-    def at_eigs(values, errors, track_high=True):
+    pending = []                   # (value, error, g, centre): upper bounds to settle
+
+    def var_at(v, e, c):
+        """Validated bound on |g(λ) - g(v)| over |λ - v| <= e: from the gains
+        already computed at a nearby centre c when that is finite (no new
+        norm), else from the gains at v (three norms)."""
+        if c is not None:
+            cheap = _variation_from(family, c, v, e)
+            if np.isfinite(cheap):
+                return cheap
+        return family.variation_bound(v, e)
+
+    def at_eigs(values, errors, track_high=True, centre=None):
         """g at computed eigenvalues: (point value, validated lower bound, λ, fpeak)
-        of the best one; `errors` bound the distance to the true eigenvalues."""
+        of the best one; `errors` bound the distance to the true eigenvalues;
+        `centre` is the centre of the window they were found in (whose
+        variation gains are known)."""
         values = np.asarray(values, float)
+        errors = np.asarray(errors, float)
         if values.size == 0:
             return -np.inf, -np.inf, np.nan, np.nan
         norms, fpeaks = family.curve(values)
-        lows = norms.copy()
-        for k in np.flatnonzero((np.asarray(errors) > 0) & np.isfinite(norms)):
-            # not exactly an eigenvalue: the validated variation over its error
-            lows[k] = norms[k] - family.variation_bound(values[k], errors[k])
-            if track_high:
-                highs.append(norms[k] + family.variation_bound(values[k], errors[k]))
         for v, n_, f_ in zip(values, norms, fpeaks):
             used[float(v)] = (float(n_), float(f_))
         k = int(np.argmax(norms))
-        return float(norms[k]), float(np.max(lows)), float(values[k]), float(fpeaks[k])
+        low = -np.inf
+        for j in np.argsort(-norms, kind="stable"):
+            # the best validated lower bound of the batch (lower bounds never
+            # exceed their point values, so the loop stops early)
+            if not norms[j] > max(low, best_low):
+                break
+            if errors[j] > 0 and np.isfinite(norms[j]):
+                # not exactly an eigenvalue: the validated variation over its error
+                low = max(low, float(norms[j] - var_at(values[j], errors[j], centre)))
+            else:
+                low = max(low, float(norms[j]))
+        if track_high:
+            for v, e, n_ in zip(values, errors, norms):
+                if e > 0 and np.isfinite(n_):
+                    pending.append((float(v), float(e), float(n_), centre))
+        return float(norms[k]), low, float(values[k]), float(fpeaks[k])
 
-    highs = []                     # g + validated variation at inexact eigenvalues
+    def settle_highs():
+        """g + validated variation at the inexact eigenvalues; the gains at
+        the eigenvalue itself are computed only when the cheaper bound from
+        its window's centre does not keep it within EXACT_RTOL of `best`."""
+        out = []
+        for v, e, n_, c in pending:
+            high = n_ + var_at(v, e, c)
+            if high > best * (1 + EXACT_RTOL) and c is not None:
+                high = min(high, n_ + family.variation_bound(v, e))
+            out.append(high)
+        return out
+
+    best_low = -np.inf
     # with counts, the ends' own windows (which always remain) give their
     # eigenvalues' final error bounds; without, the enclosures' errors stand
     best, best_low, best_lam, best_f = at_eigs(np.array([lam_lo, lam_hi]),
                                                np.array([err_lo, err_hi]),
                                                track_high=not src.can_count)
 
-    def improve(vals, errs):
+    def improve(vals, errs, centre):
         nonlocal best, best_low, best_lam, best_f
-        point, low, lam, fp = at_eigs(vals, errs)
+        point, low, lam, fp = at_eigs(vals, errs, centre=centre)
         best_low = max(best_low, low)
         if point > best:
             best, best_lam, best_f = point, lam, fp
@@ -397,7 +459,7 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         if (count is not None and count <= _LEAF) or b - a <= 1e-14 * max(1.0, abs(c)):
             vals, errs, complete = src.window(a, b)
             windows.append((a, b, int(vals.size), bool(complete)))
-            improve(vals, errs)
+            improve(vals, errs, c)
             if not complete:
                 proven_complete = False
                 settled.append((a, b, sup))
@@ -410,7 +472,7 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
             if sup > best_low * (1 + rtol):
                 vals, errs, _ = src.window(a, b)
                 windows.append((a, b, int(vals.size), False))
-                improve(vals, errs)
+                improve(vals, errs, c)
             settled.append((a, b, sup))
             continue
         heapq.heappush(heap, (-sup if np.isfinite(sup) else -np.inf, a, c))
@@ -421,6 +483,7 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     # the eigenvalues known only to within an error
     # eigenvalues found only to within an error make the value a bracket unless
     # that error moves g by at most EXACT_RTOL (validated variation bound)
+    highs = settle_highs()
     resolved = not highs or max(highs) <= best * (1 + EXACT_RTOL)
     exact = best == np.inf or (proven_complete and not heap and resolved)
     if exact:

@@ -19,14 +19,22 @@ Each block gets a *route*:
     At most ``dense_max`` rows (or dense input): LAPACK ``eigvalsh``.  All
     eigenvalues are known; counts are read off them.
 ``"banded"`` / ``"factor"``
-    After reverse Cuthill-McKee the *envelope* (profile) of the block holds at
-    most ``fill_budget`` entries; ``"banded"`` when, moreover, the bandwidth is
-    at most :data:`~hinf_tracking.topology.BANDED_EIG_MAX_BANDWIDTH`.
-    Gaussian elimination without pivoting creates fill only inside the
-    envelope, so the envelope size bounds the memory of an LDLᵀ factorisation
-    *before* it is attempted.  Counts are Sylvester inertias of such
-    factorisations; eigenvalues come from shift-invert Lanczos (ARPACK) and
-    block shift-invert subspace iteration, checked against the counts.
+    The block's LDLᵀ factor L in a fill-reducing (AMD) order holds at most
+    ``fill_budget`` entries and costs at most ``flop_budget`` (``Σ c_k²``,
+    c_k the column counts), both known from CHOLMOD's symbolic analysis
+    *before* any numeric factorisation is attempted (when the counts cannot
+    be read, the reverse Cuthill-McKee envelope, which bounds the fill in RCM
+    order, is compared with ``fill_budget`` instead).  Graphs whose RCM
+    bandwidth already says that a separator would fill more than
+    ``fill_budget`` skip the symbolic analysis.  ``"banded"`` when, moreover,
+    the RCM bandwidth is at most
+    :data:`~hinf_tracking.topology.BANDED_EIG_MAX_BANDWIDTH`.  Counts are
+    Sylvester inertias of LDLᵀ factorisations without pivoting (CHOLMOD's
+    simplicial LDLᵀ through cvxopt, one ordering and one symbolic analysis for
+    all shifts); eigenvalues come from shift-invert Lanczos (ARPACK) and
+    block shift-invert subspace iteration on the same factorisations,
+    checked against the counts.  On 2-D geometric graphs L has O(N log N)
+    entries (RCM's envelope grows as N^1.5).
 ``"matvec"``
     Everything else (expander-like graphs: Erdős–Rényi...), where a
     factorisation fills in.  Only products with D̆ are used: Lanczos at the
@@ -44,17 +52,20 @@ Every interval comes with a ``how`` text and a ``rigorous`` flag.
   computed in floating point; a rounding allowance of a few ``eps ‖A‖`` is
   added.  These bounds are labelled "residual".
 * That a Ritz value is the *extreme* eigenvalue needs more: an inertia count
-  (routes dense/banded/factor), or, on the matvec route, the Collatz-Wielandt
+  (routes dense/banded/factor; for λ_max also the Collatz-Wielandt bounds
+  ``min_i (My)_i / y_i <= μ_min(M) <= max_i (My)_i / y_i`` for y > 0, M being
+  an M-matrix when D̆ >= 0, which need no count), or, on the matvec route, the Collatz-Wielandt
   bound ``λ_max = ρ(D̆) <= max_i (D̆ y)_i / y_i`` for any positive y (D̆ is
   entrywise nonnegative) and, for λ_min, the bound
   ``μ_max(M) <= ρ(|M|)`` (again Collatz-Wielandt) together with Gershgorin's
   theorem.  The λ_min bound from ``ρ(|M|)`` is tight only for bipartite
   follower graphs.
-* An inertia count from a factorisation ``A + E = L D Lᵀ`` without pivoting
-  is the exact count of the perturbed matrix ``A + E``, with
-  ``‖E‖₂ <= γ_k ‖|L| |D| |Lᵀ|‖₂`` (Higham, *Accuracy and Stability of
-  Numerical Algorithms*, Thm. 9.3; k = longest row of L).  That bound is
-  evaluated a posteriori with two sparse products and reported as the
+* An inertia count from computed factors ``P A Pᵀ + E = L D Lᵀ`` without
+  pivoting (P a symmetric permutation; E symmetric, since it is defined by
+  the computed factors) is the exact count of the perturbed matrix
+  ``A + PᵀEP``, with ``‖E‖₂ <= γ_{k+2} ‖|L| |D| |Lᵀ|‖₂`` (Higham, *Accuracy
+  and Stability of Numerical Algorithms*, Thm. 9.3; k = longest row of L).
+  That bound is evaluated a posteriori with two sparse products and reported as the
   ``margin`` of :class:`Inertia`: the count is exact for every point farther
   than ``margin`` from all eigenvalues (Weyl).  The margin is small near the
   ends of the spectrum (the shifted matrix is nearly definite) and can grow
@@ -80,6 +91,7 @@ Examples
 True
 """
 
+import ctypes
 import dataclasses
 import sys
 
@@ -89,6 +101,7 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
+from ._threads import single_threaded_blas
 from ._validation import (as_choice, as_positive_float, as_positive_int, as_square,
                           check_finite)
 from .exceptions import DimensionError, InputTypeError, ParameterError
@@ -103,17 +116,21 @@ __all__ = [
     "ROUTES",
     "DENSE_MAX",
     "FILL_BUDGET",
+    "FLOP_BUDGET",
 ]
 
 #: the routes, cheapest first
 ROUTES = ("dense", "banded", "factor", "matvec")
 #: blocks with at most this many rows are solved densely
 DENSE_MAX = 2000
-#: largest reverse Cuthill-McKee envelope (entries of L) that may be factorised
+#: most entries of L (fill-reducing order, symbolic analysis) a factorisation may hold
 FILL_BUDGET = 20_000_000
+#: most work Σ c_k² (column counts c_k of L) of one factorisation
+FLOP_BUDGET = 1e9
 
 _EPS = np.finfo(float).eps
 _MAX_WINDOW = 2000          # eigenvalues one Lanczos window may return
+_WINDOW_TOL = 1e-10         # ARPACK tolerance in windows (refined and bounded afterwards)
 _SEED = 20130101            # fixed starting vectors: reproducible answers
 _MIN_SPARSE = 64            # smaller blocks are always dense, whatever the route
 
@@ -222,6 +239,9 @@ class BlockInfo:
     reason : str
     bandwidth, envelope : int or None
         Reverse Cuthill-McKee bandwidth and envelope (sparse blocks only).
+    fill : int or None
+        Entries of the LDLᵀ factor L in the fill-reducing order (blocks whose
+        symbolic analysis was done).
     """
 
     size: int
@@ -230,6 +250,7 @@ class BlockInfo:
     reason: str
     bandwidth: object = None
     envelope: object = None
+    fill: object = None
 
 
 # --------------------------------------------------------------------------
@@ -334,6 +355,141 @@ def _envelope(mat):
     return perm, pm, bw, env
 
 
+def _m_matrix(D, kappa):
+    """``M = κ (I - D)`` (CSR, sorted indices)."""
+    M = (kappa * (sp.identity(D.shape[0], format="csr") - D)).tocsr()
+    M.sort_indices()
+    return M
+
+
+# --------------------------------------------------------------------------
+# sparse LDLᵀ without pivoting (CHOLMOD through cvxopt)
+# --------------------------------------------------------------------------
+
+class _CholmodOptions:
+    """cvxopt.cholmod.options['supernodal'] = 0 (simplicial LDLᵀ, D of any
+    sign) for the duration of a call; the caller's options are restored."""
+
+    def __enter__(self):
+        from cvxopt import cholmod
+        self.opts = cholmod.options
+        self.had = "supernodal" in self.opts
+        self.old = self.opts.get("supernodal")
+        self.opts["supernodal"] = 0
+        return cholmod
+
+    def __exit__(self, *exc):
+        if self.had:
+            self.opts["supernodal"] = self.old
+        else:
+            self.opts.pop("supernodal", None)
+
+
+class _FactorHeader(ctypes.Structure):
+    # the leading fields of CHOLMOD's cholmod_factor (unchanged since CHOLMOD 1.0)
+    _fields_ = [("n", ctypes.c_size_t), ("minor", ctypes.c_size_t),
+                ("Perm", ctypes.c_void_p), ("ColCount", ctypes.c_void_p)]
+
+
+def _column_counts(F, n):
+    """Column counts of L (diagonal included) from CHOLMOD's symbolic
+    analysis, read from the factor object; None when the object does not
+    look like a symbolic CHOLMOD factor of order n with 64-bit counts whose
+    column k holds at most n - k entries (then the caller falls back to the
+    envelope rule)."""
+    try:
+        api = ctypes.pythonapi
+        api.PyCapsule_GetName.restype = ctypes.c_char_p
+        api.PyCapsule_GetName.argtypes = [ctypes.py_object]
+        api.PyCapsule_GetPointer.restype = ctypes.c_void_p
+        api.PyCapsule_GetPointer.argtypes = [ctypes.py_object, ctypes.c_char_p]
+        name = api.PyCapsule_GetName(F)
+        if not name or not name.startswith(b"CHOLMOD FACTOR"):
+            return None
+        head = _FactorHeader.from_address(api.PyCapsule_GetPointer(F, name))
+        if head.n != n or not head.ColCount:
+            return None
+        counts = np.ctypeslib.as_array((ctypes.c_int64 * n).from_address(head.ColCount))
+        counts = np.array(counts, dtype=np.int64)
+    except (AttributeError, TypeError, ValueError):       # pragma: no cover
+        return None
+    if np.any(counts < 1) or np.any(counts > n - np.arange(n)):
+        return None
+    return counts
+
+
+class _Ldl:
+    """``P (M - sI) Pᵀ = L D Lᵀ`` without pivoting, for many shifts s.
+
+    CHOLMOD's simplicial LDLᵀ (through cvxopt, a dependency of the package):
+    one fill-reducing AMD ordering P and one symbolic analysis for every
+    shift (the pattern of ``M - sI`` does not depend on s), then a numeric
+    factorisation per shift.  ``nnz``/``flops`` are the entries of L and
+    ``Σ_k c_k²`` (c_k: column counts) known from the symbolic analysis,
+    before any numeric work; None when they could not be read.
+    """
+
+    def __init__(self, M):
+        from cvxopt import matrix
+        n = M.shape[0]
+        low = sp.tril(M, k=-1, format="coo")
+        self.n = n
+        self._diag = np.asarray(M.diagonal(), dtype=float).ravel()
+        self._low = np.asarray(low.data, dtype=float)
+        self._I = matrix(np.concatenate([np.arange(n), low.row]).astype(np.int64))
+        self._J = matrix(np.concatenate([np.arange(n), low.col]).astype(np.int64))
+        with _CholmodOptions() as cholmod:
+            self._F = cholmod.symbolic(self._matrix(0.0))
+        counts = _column_counts(self._F, n)
+        self.nnz = None if counts is None else int(np.sum(counts))
+        self.flops = None if counts is None else float(np.sum(counts.astype(float) ** 2))
+        self.shift = None           # the shift of the current numeric factorisation
+
+    def _matrix(self, s):
+        from cvxopt import matrix, spmatrix
+        vals = np.concatenate([self._diag - s, self._low])     # explicit zeros kept
+        return spmatrix(matrix(vals), self._I, self._J, (self.n, self.n))
+
+    def factor(self, s):
+        """Numeric factorisation at shift s; False after an exactly zero pivot."""
+        if self.shift == s:
+            return True
+        self.shift = None
+        with _CholmodOptions() as cholmod:
+            try:
+                cholmod.numeric(self._matrix(s), self._F)
+            except ArithmeticError:
+                return False
+        self.shift = s
+        return True
+
+    def solve(self, X):
+        """``(M - sI)⁻¹ X`` with the factorisation at ``self.shift``."""
+        from cvxopt import cholmod, matrix
+        X = np.asarray(X, dtype=float)
+        B = matrix(np.asfortranarray(X.reshape(self.n, -1)))
+        cholmod.solve(self._F, B)
+        return np.array(B).reshape(X.shape)
+
+    def factors(self):
+        """(L unit lower triangular, CSR; d) of the current factorisation.
+
+        cvxopt's ``getfactor`` moves the numeric values out of the factor
+        object, so the factorisation must be recomputed before another solve.
+        """
+        from cvxopt import cholmod
+        Lc = cholmod.getfactor(self._F)
+        self.shift = None
+        colptr, rowind, vals = Lc.CCS
+        n = self.n
+        L = sp.csc_matrix((np.array(vals, dtype=float).ravel(),
+                           np.array(rowind, dtype=np.int64).ravel(),
+                           np.array(colptr, dtype=np.int64).ravel()), shape=(n, n))
+        d = L.diagonal().copy()         # simplicial LDLᵀ keeps D on L's diagonal
+        L.setdiag(1.0)
+        return L.tocsr(), d
+
+
 # --------------------------------------------------------------------------
 # blocks
 # --------------------------------------------------------------------------
@@ -384,7 +540,7 @@ class _DenseBlocks:
 class _SparseBlock:
     """One large component: ``D`` (CSR, RCM-permuted) and ``M = κ (I - D)``."""
 
-    def __init__(self, dmat, kappa, route, reason, bw, env, progress):
+    def __init__(self, dmat, kappa, route, reason, bw, env, progress, M=None, ldl=None):
         self.D = dmat.tocsr()
         self.kappa = kappa
         self.size = dmat.shape[0]
@@ -393,50 +549,65 @@ class _SparseBlock:
         self.bw, self.env = bw, env
         self.progress = progress
         n = self.size
-        self.M = (kappa * (sp.identity(n, format="csr") - self.D)).tocsr()
-        self.M.sort_indices()
+        self.M = _m_matrix(self.D, kappa) if M is None else M
         self.norm_d = _inf_norm(self.D)
         self.norm_m = _inf_norm(self.M)
         self.gersh = _gershgorin(self.D)
         self.nonneg = bool(np.all(self.D.data >= 0))
         self._extremes = None
+        self._ldl = ldl
+        self._counts = {}           # shift s of M -> counts and margin at s
+        self._row = int(np.max(np.diff(self.M.indptr))) if n else 0
 
     def info(self):
-        return BlockInfo(self.size, 1, self.route, self.reason, self.bw, self.env)
+        fill = self._ldl.nnz if self._ldl is not None else None
+        return BlockInfo(self.size, 1, self.route, self.reason, self.bw, self.env, fill)
 
     # --- factorisations -------------------------------------------------
     @property
     def can_count(self):
         return self.route != "matvec"
 
+    @property
+    def ldl(self):
+        if self._ldl is None:
+            self._ldl = _Ldl(self.M)
+        return self._ldl
+
     def _inertia_mu(self, s):
         """Counts of eigenvalues of M below, at and above s, and the margin
-        (in M's units) from the a-posteriori backward-error bound."""
-        n = self.size
-        A = (self.M - s * sp.identity(n, format="csr")).tocsc()
-        try:
-            lu = spla.splu(A, permc_spec="NATURAL", diag_pivot_thresh=0.0,
-                           options={"SymmetricMode": True})
-        except RuntimeError:        # an exactly zero pivot
+        (in M's units) from the a-posteriori backward-error bound; None after
+        an exactly zero pivot.
+
+        ``P (M - sI) Pᵀ + E = L̂ D̂ L̂ᵀ`` with the computed factors: L̂ D̂ L̂ᵀ is
+        congruent to D̂ (Sylvester), E is symmetric by construction and
+        ``|E| <= γ_{k+2} |L̂| |D̂| |L̂ᵀ|`` entrywise (k: longest row of L̂; no
+        pivoting; Higham, Thm. 9.3), so ``‖E‖₂ <= γ_{k+2} max_i (|L̂||D̂||L̂ᵀ| 1)_i``
+        (a symmetric nonnegative matrix); forming ``M - sI`` adds
+        ``2 eps (‖M‖ + |s|)``.
+        """
+        if s in self._counts:
+            return self._counts[s]
+        ldl = self.ldl
+        if not ldl.factor(s):
             return None
-        if not np.array_equal(lu.perm_r, np.arange(n)):
-            return None
-        piv = lu.U.diagonal()
-        absL, absU = abs(lu.L).tocsr(), abs(lu.U).tocsr()
-        ones = np.ones(n)
-        growth = max(float(np.max(absL @ (absU @ ones))),
-                     float(np.max(absU.T @ (absL.T @ ones))))
-        k = int(np.max(np.diff(absL.indptr))) + 1
+        L, d = ldl.factors()
+        absL = abs(L)
+        k = int(np.max(np.diff(L.indptr))) + 2
         gamma = k * _EPS / (1.0 - k * _EPS)
-        margin = gamma * growth + 2.0 * _EPS * (self.norm_m + abs(s))
-        return (int(np.sum(piv < 0)), int(np.sum(piv == 0)), int(np.sum(piv > 0)),
-                margin)
+        growth = float(np.max(absL @ (np.abs(d) * (absL.T @ np.ones(self.size)))))
+        margin = (gamma * growth * (1.0 + 2.0 * k * _EPS)
+                  + 2.0 * _EPS * (self.norm_m + abs(s)))
+        res = (int(np.sum(d < 0)), int(np.sum(d == 0)), int(np.sum(d > 0)), margin)
+        self._counts[s] = res
+        return res
 
     def inertia(self, x):
         kappa = self.kappa
         s = kappa * (1.0 - x)
         res = self._inertia_mu(s)
-        how = "LDLᵀ without pivoting in RCM order (Sylvester inertia)"
+        how = ("LDLᵀ without pivoting in a fill-reducing (AMD) order, CHOLMOD "
+               "(Sylvester inertia)")
         tries, s0 = 0, s
         while res is None and tries < 8:  # an exactly zero pivot: nudge the shift
             tries += 1
@@ -455,21 +626,52 @@ class _SparseBlock:
         return mu_above, mu_zero, mu_below, margin_lam, how
 
     # --- Lanczos ----------------------------------------------------------
-    def _shift_invert(self, k, sigma, v0=None):
+    def _factor_near(self, sigma):
+        """Factorise M - sI at sigma (nudged after an exactly zero pivot); s."""
+        ldl, s = self.ldl, sigma
+        for tries in range(9):
+            if ldl.factor(s):
+                return s
+            s = sigma + (8.0 ** (tries + 1)) * _EPS * max(self.norm_m, abs(sigma))
+        raise ParameterError(
+            f"shift-invert at {sigma!r}: the LDLᵀ factorisation of M - sI met a zero "
+            "pivot at every nearby shift")
+
+    def _solve_at(self, s, X):
+        if self.ldl.shift != s:
+            self._factor_near(s)
+        return self.ldl.solve(X)
+
+    def _shift_invert(self, k, sigma, v0=None, tol=0.0):
+        """k eigenpairs of M nearest sigma (shift-invert Lanczos on the LDLᵀ
+        factorisation); an unconverged run returns the Ritz pairs it has
+        (their residuals are checked by the caller, so nothing is assumed)."""
         n = self.size
         k = min(k, n - 2)
         with _Bar(self.progress, desc="shift-invert Lanczos", unit="solve") as bar:
-            lu = spla.splu((self.M - sigma * sp.identity(n, format="csr")).tocsc(),
-                           permc_spec="MMD_AT_PLUS_A")
+            s = self._factor_near(sigma)
 
             def solve(x):
                 bar.update(1 if x.ndim == 1 else x.shape[1])
-                return lu.solve(x)
+                return self._solve_at(s, x)
             op = spla.LinearOperator((n, n), matvec=solve, matmat=solve, dtype=float)
-            mu, X = spla.eigsh(self.M, k=k, sigma=sigma, which="LM", OPinv=op,
-                               v0=_start_vector(n) if v0 is None else v0,
-                               ncv=min(n - 1, max(2 * k + 1, 20)), tol=0.0)
-        return mu, X, lu
+            ncv = min(n - 1, max(2 * k + 1, 20))
+            try:
+                mu, X = spla.eigsh(self.M, k=k, sigma=s, which="LM", OPinv=op,
+                                   v0=_start_vector(n) if v0 is None else v0,
+                                   ncv=ncv, tol=tol, maxiter=max(300, 20 * k))
+            except spla.ArpackNoConvergence as exc:
+                mu, X = exc.eigenvalues, exc.eigenvectors
+                if X is None or X.shape[1] < k:
+                    # block shift-invert iteration from what ARPACK returned
+                    rng = np.random.default_rng(_SEED)
+                    Y = rng.standard_normal((n, k + 4))
+                    for _ in range(8):
+                        Y, _ = np.linalg.qr(solve(Y))
+                    theta, V, _, _ = _rayleigh_ritz(self.M, Y, self.norm_m)
+                    near = np.argsort(np.abs(theta - s))[:k]
+                    mu, X = theta[near], V[:, near]
+        return mu, X, s
 
     def _lanczos(self, k, which):
         n = self.size
@@ -481,7 +683,35 @@ class _SparseBlock:
                                 maxiter=100 * n)
         return lam, X
 
+    def _collatz_wielandt_m(self, x):
+        """Bounds ``lo <= μ_min(M) <= hi`` from positive vectors near |x|, or None.
+
+        M = sI - B with B >= 0 (D̆ entrywise nonnegative), so for every y > 0
+        ``min_i (My)_i / y_i <= μ_min(M) = s - ρ(B) <= max_i (My)_i / y_i``
+        (Collatz-Wielandt for B).  (My)_i is computed with an absolute error
+        at most ``γ_row (|M| y)_i``, which is allowed for.
+        """
+        if not self.nonneg:
+            return None
+        x = np.abs(np.asarray(x, float).ravel())
+        absM = abs(self.M)
+        g = (self._row + 2) * _EPS / (1.0 - (self._row + 2) * _EPS)
+        lo, hi = -np.inf, np.inf
+        for shift in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):
+            y = x + shift * np.max(x)
+            if not np.all(y > 0):
+                continue
+            ratio = (self.M @ y) / y
+            err = g * (absM @ y) / y + 4.0 * _EPS * np.abs(ratio)
+            lo = max(lo, float(np.min(ratio - err)))
+            hi = min(hi, float(np.max(ratio + err)))
+        return None if not np.isfinite(lo) else (lo, hi)
+
     # --- extremes ---------------------------------------------------------
+    # tall-skinny dense kernels (QR, Rayleigh-Ritz, ARPACK's orthogonalisation)
+    # run single-threaded: on a shared two-core machine two OpenBLAS threads
+    # were measured 6x slower on a 10^5 x 24 QR
+    @single_threaded_blas
     def extremes(self):
         if self._extremes is None:
             self._extremes = (self._extremes_factor() if self.can_count
@@ -492,16 +722,30 @@ class _SparseBlock:
         kappa = self.kappa
         out = {}
         # λ_max <-> μ_min (shift 0, M is positive definite); λ_min <-> μ_max
-        # (shift above Gershgorin's bound for M)
+        # (shift above Gershgorin's bound for M).  A loose ARPACK tolerance:
+        # the enclosure comes from the residual bound and the counts (or the
+        # Collatz-Wielandt bounds), not from ARPACK's convergence test, and
+        # clustered ends (rings) make tol=0 very slow
         sig_top = self.norm_m * (1.0 + 1e-3) + 1e-12
         for end, sigma in (("max", 0.0), ("min", sig_top)):
-            mu, X, _ = self._shift_invert(1, sigma)
+            mu, X, _ = self._shift_invert(1, sigma, tol=1e-12)
             theta, V, R, slack = _rayleigh_ritz(self.M, X, self.norm_m)
             mu0, r = float(theta[0]), _kahan(R, [0], slack)
             if end == "max":
+                cw = self._collatz_wielandt_m(V[:, 0])
+                if cw is not None and cw[0] >= mu0 - r:
+                    # no count needed: Collatz-Wielandt proves μ_min >= cw[0]
+                    lo_mu, hi_mu = cw[0], min(mu0 + r, cw[1])
+                    out[end] = (mu0, lo_mu, hi_mu,
+                                "shift-invert Lanczos; residual bound for the Ritz "
+                                "value; Collatz-Wielandt bounds for μ_min(M) of the "
+                                "M-matrix κ(I - D̆)", True)
+                    continue
                 below, zero, _, margin = self._inertia_mu(mu0 - r) or (None, 0, 0, 0)
                 ok = below == 0 and zero == 0
                 lo_mu, hi_mu = mu0 - r - margin, mu0 + r
+                if cw is not None:
+                    lo_mu, hi_mu = max(lo_mu, cw[0]), min(hi_mu, cw[1])
             else:
                 _, zero, above, margin = self._inertia_mu(mu0 + r) or (0, 0, None, 0)
                 ok = above == 0 and zero == 0
@@ -570,6 +814,7 @@ class _SparseBlock:
         return lam_min, lam_max, gap
 
     # --- windows ------------------------------------------------------------
+    @single_threaded_blas
     def window(self, a, b, max_count):
         if self.can_count:
             return self._window_factor(a, b, max_count)
@@ -592,7 +837,7 @@ class _SparseBlock:
                 f"eigenvalues of a block of {n} rows, more than max_count="
                 f"{max_count}; narrow the window or raise max_count")
         # the count eigenvalues nearest the window's centre are those in it
-        sigma = kappa * (1.0 - 0.5 * (a + b))
+        centre = kappa * (1.0 - 0.5 * (a + b))
         half = 0.5 * kappa * (b - a)
         extra = min(n - 2 - count, max(4, count // 4)) if n - 2 > count else 0
         p = count + max(extra, 0)
@@ -600,11 +845,11 @@ class _SparseBlock:
             raise ParameterError(
                 f"eigenvalues_in(a={a!r}, b={b!r}): the window holds almost all "
                 f"{n} eigenvalues of a block; use a dense solver for such windows")
-        mu, X, lu = self._shift_invert(p, sigma)
+        mu, X, sigma = self._shift_invert(p, centre, tol=_WINDOW_TOL)
         best = np.inf
         for _ in range(30):
             theta, V, R, slack = _rayleigh_ritz(self.M, X, self.norm_m)
-            inside = np.flatnonzero(np.abs(theta - sigma) <= half)
+            inside = np.flatnonzero(np.abs(theta - centre) <= half)
             err = _kahan(R, inside, slack)
             if inside.size >= count and (err <= 1e-11 * max(1.0, self.norm_m)
                                          or err >= 0.5 * best):
@@ -612,7 +857,7 @@ class _SparseBlock:
             best = min(best, err) if inside.size >= count else np.inf
             # block shift-invert subspace iteration: resolves multiplicities
             # that a single Krylov sequence cannot see
-            Y = lu.solve(np.asarray(V, order="F"))
+            Y = self._solve_at(sigma, V)
             rng = np.random.default_rng(_SEED)
             X = np.column_stack([Y, rng.standard_normal((n, 2))])
             X = X[:, :p + 2]
@@ -725,8 +970,13 @@ class BreveSpectrum:
         Components with at most this many rows (and always those with fewer
         than 65) use dense ``eigvalsh``.
     fill_budget : int
-        Largest reverse Cuthill-McKee envelope (entries) of a block that may
-        be factorised; larger blocks use the matvec route.
+        Largest number of entries of the LDLᵀ factor L (AMD order, from the
+        symbolic analysis) of a block that may be factorised; larger blocks
+        use the matvec route.  (When CHOLMOD's counts cannot be read, the
+        reverse Cuthill-McKee envelope is compared with it instead.)
+    flop_budget : float
+        Largest ``Σ_k c_k²`` (c_k: column counts of L, the work of one
+        factorisation) of a block that may be factorised.
     route : {None, "dense", "factor", "matvec"}
         Force a route for every block larger than `dense_max` (mostly for
         testing and comparison); None chooses per block as described in the
@@ -768,10 +1018,12 @@ class BreveSpectrum:
     """
 
     def __init__(self, D_breve, kappa, components=None, *, dense_max=DENSE_MAX,
-                 fill_budget=FILL_BUDGET, route=None, progress=None):
+                 fill_budget=FILL_BUDGET, flop_budget=FLOP_BUDGET, route=None,
+                 progress=None):
         self.kappa = as_positive_float(kappa, "kappa")
         dense_max = as_positive_int(dense_max, "dense_max")
         fill_budget = as_positive_int(fill_budget, "fill_budget")
+        flop_budget = as_positive_float(flop_budget, "flop_budget")
         if route is not None:
             as_choice(route, "route", ("dense", "factor", "matvec"))
         self._progress = _want_progress(progress)
@@ -820,7 +1072,8 @@ class BreveSpectrum:
                         dense_errs.append(np.full(size, size * _EPS * _inf_norm(arr)))
                         dense_count += 1
                     else:
-                        self._blocks.append(self._sparse_block(block, route, fill_budget))
+                        self._blocks.append(self._sparse_block(block, route, fill_budget,
+                                                                flop_budget))
                     bar.update()
         if dense_count:
             self._blocks.insert(0, _DenseBlocks(np.concatenate(dense_eigs),
@@ -925,21 +1178,44 @@ class BreveSpectrum:
                 f"[{i}, {j}] != 0 between components {labels[i]} and {labels[j]}")
         return labels, len(parts)
 
-    def _sparse_block(self, block, route, fill_budget):
+    def _sparse_block(self, block, route, fill_budget, flop_budget):
         perm, pm, bw, env = _envelope(block)
+        M = _m_matrix(pm, self.kappa)
+        ldl = None
         if route == "matvec":
             r, why = "matvec", "route='matvec' forced"
         elif route == "factor":
             r, why = "factor", "route='factor' forced"
-        elif env <= fill_budget:
-            r = "banded" if bw <= BANDED_EIG_MAX_BANDWIDTH else "factor"
-            why = (f"RCM bandwidth {bw}, envelope {env} <= fill_budget="
-                   f"{fill_budget}: LDLᵀ fill stays in the envelope")
-        else:
+        elif bw * (bw + 1) // 2 > fill_budget and env > fill_budget:
+            # RCM's widest level set (~ bw rows) is a separator; a fill-reducing
+            # order of a graph without smaller ones ends with a dense clique of
+            # about that size (a screen, not a bound: it saves the symbolic
+            # analysis of expander-like graphs)
             r = "matvec"
-            why = (f"RCM bandwidth {bw}, envelope {env} > fill_budget={fill_budget}:"
-                   " a factorisation would fill in; matrix-vector products only")
-        return _SparseBlock(pm, self.kappa, r, why, bw, env, self._progress)
+            why = (f"RCM bandwidth {bw}: a separator of ~{bw} rows would fill "
+                   f"~{bw * (bw + 1) // 2} > fill_budget={fill_budget} entries of L;"
+                   " matrix-vector products only")
+        else:
+            ldl = _Ldl(M)
+            if ldl.nnz is None:     # counts unreadable: the envelope rule
+                ok = env <= fill_budget
+                fill = (f"RCM envelope {env} {'<=' if ok else '>'} fill_budget="
+                        f"{fill_budget} (bounds the fill of LDLᵀ in RCM order)")
+            else:
+                ok = ldl.nnz <= fill_budget and ldl.flops <= flop_budget
+                fill = (f"AMD-ordered LDLᵀ: {ldl.nnz} entries of L "
+                        f"({'<=' if ldl.nnz <= fill_budget else '>'} fill_budget="
+                        f"{fill_budget}), {ldl.flops:.3g} flops "
+                        f"({'<=' if ldl.flops <= flop_budget else '>'} flop_budget="
+                        f"{flop_budget:.3g}) from the symbolic analysis")
+            if ok:
+                r = "banded" if bw <= BANDED_EIG_MAX_BANDWIDTH else "factor"
+                why = f"RCM bandwidth {bw}; {fill}"
+            else:
+                r, ldl = "matvec", None
+                why = (f"RCM bandwidth {bw}; {fill}: a factorisation would fill in; "
+                       "matrix-vector products only")
+        return _SparseBlock(pm, self.kappa, r, why, bw, env, self._progress, M=M, ldl=ldl)
 
     # --- queries --------------------------------------------------------
     def __repr__(self):
@@ -1002,9 +1278,9 @@ class BreveSpectrum:
             big = [b for b in self.blocks if b.route == "matvec"]
             raise ParameterError(
                 f"{what} needs an LDLᵀ factorisation, but {len(big)} block(s) are on "
-                f"the matvec route (largest: {big[0].size} rows, RCM envelope "
-                f"{big[0].envelope} entries); expected an envelope of at most "
-                "fill_budget. Raise fill_budget= (memory ~ 8 bytes x envelope) or "
+                f"the matvec route (largest: {big[0].size} rows; {big[0].reason}); "
+                "expected a factor L within fill_budget and flop_budget. Raise "
+                "fill_budget= (memory ~ 16 bytes x entries of L) / flop_budget= or "
                 "use eigenvalues_in / extremes, which need only matrix-vector "
                 "products")
 
