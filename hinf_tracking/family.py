@@ -27,8 +27,8 @@ import numbers
 
 import numpy as np
 
-from ._validation import (as_dt_value, as_gain, as_nonneg_float, as_problem, as_progress,
-                          as_scalar, as_stability_tol, as_tol, as_vector)
+from ._validation import (as_dt_value, as_flag, as_gain, as_nonneg_float, as_problem,
+                          as_progress, as_scalar, as_stability_tol, as_tol, as_vector)
 from ._threads import small_dense
 from .exceptions import InputTypeError
 from .norms import STABLE, hinfnorm_abcd, pole_classes, unstable_fpeak
@@ -121,10 +121,15 @@ class ModeFamily:
     stability_tol : float or None, optional
         None: the resolved stability rule of :mod:`hinf_tracking.norms`; a
         number: its fixed-band override.
+    polish : bool, optional
+        Refine AB13DD's peak on lightly damped modes (default; see
+        :data:`hinf_tracking.norms.POLISH_DISTANCE`).  False gives AB13DD's
+        raw value, up to ~1e-3 low there and ~10x cheaper: for optimisation
+        loops whose result is re-evaluated with ``polish=True``.
 
     Attributes
     ----------
-    problem, F, FC, tol, stability_tol
+    problem, F, FC, tol, stability_tol, polish
         ``FC = F @ problem.C_tilde``; F and FC are read-only arrays.
 
     Notes
@@ -142,12 +147,13 @@ class ModeFamily:
     True
     """
 
-    def __init__(self, problem, F, *, tol=1e-10, stability_tol=None):
+    def __init__(self, problem, F, *, tol=1e-10, stability_tol=None, polish=True):
         self._problem = as_problem(problem)
         self._F = _readonly(as_gain(F, problem))
         self._FC = _readonly(self._F @ problem.C_tilde)
         self._tol = as_tol(tol)
         self._stability_tol = as_stability_tol(stability_tol)
+        self._polish = as_flag(polish, "polish")
         self._cache = {}
         self._distinct = None
         self._evaluations = 0
@@ -159,13 +165,15 @@ class ModeFamily:
     tol = property(lambda self: self._tol, doc="AB13DD's relative accuracy.")
     stability_tol = property(lambda self: self._stability_tol,
                              doc="None (resolved rule) or the fixed band.")
+    polish = property(lambda self: self._polish,
+                      doc="Whether AB13DD's peak is refined near the boundary.")
     evaluations = property(lambda self: self._evaluations,
                            doc="Number of AB13DD norm computations made so far.")
 
     def with_gain(self, F):
         """The same family for another gain (shares the distinct-λ bookkeeping)."""
         other = ModeFamily(self._problem, F, tol=self._tol,
-                           stability_tol=self._stability_tol)
+                           stability_tol=self._stability_tol, polish=self._polish)
         other._distinct = self._distinct
         return other
 
@@ -265,7 +273,8 @@ class ModeFamily:
                 continue
             A, B, C, D = self.realisation(lams[k])
             self._evaluations += 1
-            out.append(hinfnorm_abcd(A, B, C, D, dt, self._tol, check_stability=False))
+            out.append(hinfnorm_abcd(A, B, C, D, dt, self._tol, check_stability=False,
+                                     polish=self._polish))
         return out
 
     def _key(self, lam):

@@ -239,7 +239,8 @@ def _peak_search(A, B, C, D, discrete, dt):
     return best, (where / as_dt_value(dt) if discrete else where)
 
 
-def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability=True):
+def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability=True,
+                  polish=True):
     """H∞ norm and peak frequency of the realisation (A, B, C, D).
 
     ``dt`` is None or 0 for continuous time, True or a positive float for
@@ -247,17 +248,18 @@ def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability
     skips building a StateSpace object, for loops over many small systems.
     With ``check_stability=False`` the caller vouches that A is stable by the
     module's rule (it has classified a whole batch of eigenvalues at once)
-    and AB13DD is called directly.
+    and AB13DD is called directly.  ``polish=False`` skips the refinement of
+    AB13DD's peak near the boundary (:data:`POLISH_DISTANCE`).
     """
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float)
     C = np.asarray(C, dtype=float)
     D = np.asarray(D, dtype=float)
     with small_dense(A.shape[0]):       # one BLAS thread: see hinf_tracking._threads
-        return _hinfnorm_abcd(A, B, C, D, dt, tol, stability_tol, check_stability)
+        return _hinfnorm_abcd(A, B, C, D, dt, tol, stability_tol, check_stability, polish)
 
 
-def _hinfnorm_abcd(A, B, C, D, dt, tol, stability_tol, check_stability):
+def _hinfnorm_abcd(A, B, C, D, dt, tol, stability_tol, check_stability, polish):
     discrete = is_discrete_dt(dt)
     n = A.shape[0]
     p, m = D.shape
@@ -280,7 +282,7 @@ def _hinfnorm_abcd(A, B, C, D, dt, tol, stability_tol, check_stability):
     if not np.isfinite(gpeak):
         # stable by our rule but inside AB13DD's own boundary threshold
         return _peak_search(A, B, C, D, discrete, dt)
-    if np.isfinite(fpeak):
+    if polish and np.isfinite(fpeak):
         gpeak, fpeak = _polish(A, B, C, D, discrete, float(gpeak), float(fpeak))
     if discrete and np.isfinite(fpeak):
         fpeak = fpeak / as_dt_value(dt)

@@ -5,13 +5,21 @@ network (Theorem 1), over the protocol's only free parameter F, starting from
 any stabilising gain (typically an LMI design).  f is nonsmooth (a max of
 norms, each a max over frequency), so the search is
 
-1. SQP (SLSQP) on the epigraph form ``min t  s.t. ‖T_i(F)‖∞ <= t`` for the
-   modes near the largest, and ``ρ(F) <= radius_max``, with the analytic
-   gradient of each mode's norm at its peak frequency and of the spectral
-   radius (the max of smooth functions made smooth, as in structured H∞
-   tuning [1]_), then
-2. a Nelder-Mead polish from the best point found (derivative-free, robust at
-   the kinks where the active mode or the peak frequency switches).
+1. BFGS with a weak Wolfe line search (:mod:`hinf_tracking.quasi_newton`,
+   Lewis and Overton [2]_, the method of HIFOO) on f itself, with the analytic
+   gradient of the worst mode's norm at its peak frequency; points outside
+   ``ρ(F) <= radius_max`` count as +inf, so the line search keeps the
+   iterates inside the decay-rate bound.  It makes most of the progress on
+   gains with many entries (high-order leaders), and stops at a kink or when
+   the decay-rate bound becomes active;
+2. SQP (SLSQP) on the epigraph form ``min t  s.t. ‖T_i(F)‖∞ <= t`` for the
+   modes near the largest, and ``ρ(F) <= radius_max``, with the same per-mode
+   gradients and that of the spectral radius (the max of smooth functions
+   made smooth, as in structured H∞ tuning [1]_): it moves along an active
+   decay-rate bound, where BFGS cannot;
+3. a Nelder-Mead polish from the best point found (derivative-free, robust at
+   the kinks where the active mode or the peak frequency switches), for gains
+   with at most :data:`POLISH_MAX_PARAMETERS` entries.
 
 Every evaluation uses SLICOT AB13DD on every distinct mode; the best point ever
 evaluated is returned, so the result is never worse than F0.  The exact norms
@@ -26,6 +34,8 @@ References
 ----------
 .. [1] P. Apkarian and D. Noll, "Nonsmooth H∞ synthesis", IEEE Trans.
    Automatic Control 51(1), 71-86, 2006.
+.. [2] A. S. Lewis and M. L. Overton, "Nonsmooth optimization via quasi-Newton
+   methods", Mathematical Programming 141, 135-163, 2013.
 """
 
 import time
@@ -44,6 +54,7 @@ from .family import ModeFamily
 from .spectral_norm import network_norm, spectrum_route
 from .norms import STABLE
 from .design import Design
+from .quasi_newton import bfgs_weak_wolfe
 
 __all__ = ["tune", "network_norm_and_gradient", "spectral_radius_and_gradient",
            "observer_start"]
@@ -212,11 +223,14 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
         :func:`observer_start` (and F0 when given).  The table of starts is in
         ``details["starts"]``.
     maxiter : int, optional
-        Iterations of each stage.
+        Iterations of the SQP and Nelder-Mead stages; the BFGS stage takes at
+        most ``10 * maxiter`` steps (one line search each) and stops earlier
+        when 10 steps gain less than :data:`BFGS_FTOL` (relative).
     tol : float, optional
         AB13DD's relative accuracy.
     polish : bool, optional
-        Run the Nelder-Mead stage after the SQP stage.
+        Run the Nelder-Mead stage after the SQP stage (gains with at most
+        :data:`POLISH_MAX_PARAMETERS` entries).
     radius_max : "F0", float or None, optional
         Upper bound on the largest spectral radius over the modes, i.e. on
         the slowest decay rate of the tracking error.  The H∞ norm alone is
@@ -229,7 +243,10 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
         "F0" applies to each start.
     time_limit : float, optional
         Seconds for the whole tuning; when spent, the best point so far is
-        returned (the status says so).
+        returned (the status says so).  With several starts, a screening round
+        gives each an equal share of :data:`SCREEN_FRACTION` of it, then the
+        best screened result continues with the rest (listed in
+        ``details["starts"]`` as "(continued)").
     n_random, seed : int, optional
         Random perturbations of the scalable starts (``starts="auto"``).
 
@@ -279,13 +296,18 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
     t0 = time.perf_counter()
     start_list = _start_list(problem, F0, starts, n_random, seed)
     deadline = None if time_limit is None else t0 + time_limit
+    # with a budget and several starts: a screening round gives each start an
+    # equal share of SCREEN_FRACTION of the budget, then the best continues
+    screen = deadline is not None and len(start_list) > 1
+    screen_end = None if deadline is None else \
+        (t0 + SCREEN_FRACTION * time_limit if screen else deadline)
     table, designs = [], []
     for k, (name, F) in enumerate(start_list):
         t1 = time.perf_counter()
-        # share what is left of the budget among the starts still to run; a
-        # start reached after the deadline is still evaluated (not tuned), so
-        # the result is never worse than the best start
-        share = None if deadline is None else t1 + max(deadline - t1, 0.0) / (
+        # share what is left of the (screening) budget among the starts still to
+        # run; a start reached after the deadline is still evaluated (not tuned),
+        # so the result is never worse than the best start
+        share = None if deadline is None else t1 + max(screen_end - t1, 0.0) / (
             len(start_list) - k)
         start_norm = ModeFamily(problem, F, tol=tol).network_norm()[0] \
             if spectrum_route(problem) is None else np.nan
@@ -295,6 +317,7 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
             table.append({"start": name, "start_norm": start_norm, "tuned_norm": np.inf,
                           "seconds": time.perf_counter() - t1, "status": str(exc)})
             continue
+        d.details["start"] = name
         designs.append(d)
         table.append({"start": name, "start_norm": start_norm,
                       "tuned_norm": d.achieved_gamma, "seconds": time.perf_counter() - t1,
@@ -304,6 +327,22 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
                               status="; ".join(f"{r['start']}: {r['status']}" for r in table),
                               hint="give an LMI design as F0: synthesize(problem).F")
     best = min(designs, key=lambda d: d.gamma)
+    if screen and deadline - time.perf_counter() > 0.5:
+        # the best screened start continues with the rest of the budget, under
+        # the decay-rate bound of its own start
+        t1 = time.perf_counter()
+        more = _tune_one(problem, best.F, maxiter, tol, polish, best.details["radius_max"],
+                         deadline)
+        name = best.details["start"]
+        table.append({"start": f"{name} (continued)", "start_norm": best.achieved_gamma,
+                      "tuned_norm": more.achieved_gamma,
+                      "seconds": time.perf_counter() - t1, "status": "ok"})
+        if more.gamma < best.gamma:
+            more.details["F0"] = best.details["F0"]
+            more.details["f0"] = best.details["f0"]
+            more.details["start"] = name
+            more.status = f"{name} screened to {best.achieved_gamma:.6g}, then " + more.status
+            best = more
     best.details["starts"] = table
     best.solve_time = time.perf_counter() - t0
     best.status = f"best of {len(designs)} starts: " + best.status
@@ -341,6 +380,20 @@ def _start_list(problem, F0, starts, n_random, seed):
     return pairs
 
 
+#: the BFGS stage stops when the norm decreased by less than this (relative)
+#: over 10 steps: an infimum approached by pushing modes to the unit circle
+#: would otherwise be chased for ever
+BFGS_FTOL = 1e-6
+
+#: fraction of `time_limit` that a multi-start spends screening every start
+#: (an equal share each) before the best one continues with the rest
+SCREEN_FRACTION = 0.4
+
+#: the Nelder-Mead polish runs only for gains with at most this many entries
+#: (beyond, its simplex of n + 1 points makes no progress in a useful budget)
+POLISH_MAX_PARAMETERS = 30
+
+
 class _OutOfTime(Exception):
     """Raised inside an objective when the time budget is spent."""
 
@@ -348,12 +401,15 @@ class _OutOfTime(Exception):
 def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
     """One local tuning run from F0 (see :func:`tune`)."""
     t0 = time.perf_counter()
-    family = ModeFamily(problem, F0, tol=tol)
+    exact = ModeFamily(problem, F0, tol=tol)
+    # the search evaluates AB13DD's raw peak (no near-boundary polish: ~10x
+    # cheaper on lightly damped modes); the result is re-evaluated exactly
+    family = ModeFamily(problem, F0, tol=tol, polish=False)
     large = spectrum_route(problem) is not None
     if large:
         # only the modes that can be active: the windows of the norm report
         lo, hi = problem.lambda_extremes
-        report = network_norm(family)
+        report = network_norm(exact)
         lams = np.unique(np.concatenate([[lo, hi], report.eigenvalues_used]))
     else:
         lams = family.distinct[0]
@@ -373,32 +429,40 @@ def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
         rmax = float(radius_max)
     limits = {"rmax": rmax}
 
-    def f_only(x):
+    def fg(x, gradient=True):
         # the exact network norm inside the decay-rate bound, inf outside; one
-        # batched eigenvalue call serves both the bound and the stability check
+        # batched eigenvalue call serves both the bound and the stability check;
+        # the gradient is that of the worst mode at its peak frequency
         if deadline is not None and time.perf_counter() > deadline and evals[0] > 0:
             raise _OutOfTime
         evals[0] += 1
         fam = family.with_gain(x.reshape(shape))
         if np.max(fam.spectral_radii(lams)) > limits["rmax"]:
-            return np.inf
-        val = float(np.max(fam.curve(lams)[0]))
+            return np.inf, None
+        norms, fpeaks = fam.curve(lams)
+        k = int(np.argmax(norms))
+        val = float(norms[k])
         if val < best["f"]:
             best.update(f=val, x=x.copy())
-        return val
+        if not gradient or not np.isfinite(val):
+            return val, None
+        return val, fam.norm_gradient(lams[k], fpeaks[k]).ravel()
+
+    def f_only(x):
+        return fg(x, gradient=False)[0]
 
     f0, _ = network_norm_and_gradient(problem, F0, lams, tol)
     f_only(F0.ravel())
     x = F0.ravel()
     stages = []
     try:
-        _tune_stages(family, lams, shape, x, f0, limits, radius_max, radius, f_only, best,
-                     maxiter, polish, stages)
+        _tune_stages(family, lams, shape, x, f0, limits, radius_max, radius, f_only, fg,
+                     best, maxiter, polish, stages)
     except _OutOfTime:
         stages.append("stopped: time limit")
     rmax = limits["rmax"]
     F = best["x"].reshape(shape)
-    final = family.with_gain(F)
+    final = exact.with_gain(F)
     if large:
         final_report = network_norm(final)
         norms = final.curve(lams)[0]
@@ -406,6 +470,13 @@ def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
     else:
         norms, _ = final.norms(progress=False)
         gamma = float(np.max(norms))
+        if np.isfinite(f0) and gamma > f0:
+            # the raw search values ranked a point above F0 that the exact
+            # (polished) norm does not: F0 is kept, never a worse result
+            stages.append("exact norm above the start's: start kept")
+            F, final = F0, exact
+            norms, _ = final.norms(progress=False)
+            gamma = float(np.max(norms))
     status = (f"tuned from {f0:.6g} to {gamma:.6g} in {evals[0]} evaluations, "
               f"spectral radius <= {rmax:.6g} ("
               + "; ".join(stages) + ")")
@@ -415,9 +486,9 @@ def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
                            "spectral_radius": float(np.max(final.spectral_radii(lams)))})
 
 
-def _tune_stages(family, lams, shape, x, f0, limits, radius_max, radius, f_only, best,
+def _tune_stages(family, lams, shape, x, f0, limits, radius_max, radius, f_only, fg, best,
                  maxiter, polish, stages):
-    """The stages of one tuning run (stabilise if needed, SQP, Nelder-Mead).
+    """The stages of one tuning run (stabilise if needed, BFGS, SQP, Nelder-Mead).
 
     ``limits["rmax"]`` is the decay-rate bound that `f_only` enforces.
     """
@@ -436,9 +507,13 @@ def _tune_stages(family, lams, shape, x, f0, limits, radius_max, radius, f_only,
                                   hint="start from an LMI design: synthesize(problem).F")
         x = res.x
         f_only(x)
+    res = bfgs_weak_wolfe(fg, best["x"], maxiter=10 * maxiter, ftol=BFGS_FTOL, stall=10)
+    stages.append(f"BFGS: {res.nit} iterations ({res.message})")
+    # SQP from the best point: it handles an active decay-rate bound, where
+    # the BFGS line search (which sees the bound as +inf) stops
     res = _sqp_stage(family, best["x"], lams, limits["rmax"], maxiter, f_only)
     stages.append(f"SQP: {res.nit} iterations")
-    if polish:
+    if polish and x.size <= POLISH_MAX_PARAMETERS:
         scale = np.maximum(np.abs(best["x"]), 1e-3)
         simplex = np.vstack([best["x"]] + [best["x"] + 0.05 * scale[i] * np.eye(x.size)[i]
                                            for i in range(x.size)])
