@@ -103,7 +103,7 @@ from .exceptions import (CertificateError, InfeasibleError, InputTypeError,
                          NonFiniteError, NotDetectableError, ParameterError)
 from .family import ModeFamily
 from .gamma_search import GAMMA_CAP, bisect_gamma
-from .solvers import CHECK_MARGIN, check_solver, margin, solve, value
+from .solvers import CHECK_MARGIN, check_solver, deadline, margin, solve, value
 
 __all__ = ["synthesize", "theorem2_certificate", "Design", "certify_theorem2",
            "certify_spectrum", "certify_theorem2_constrained",
@@ -387,6 +387,11 @@ def _theorem2_stabilisable(problem, eps, p_max, solver, options, radius=None,
     pp, *_ = _theorem2_problem(problem, np.inf, eps, p_max, radius=radius, lam0=lam0)
     rec = solve(pp, solver, options, np.inf)
     status = rec.status
+    if not rec.ok and status.startswith("time limit"):
+        raise InfeasibleError(
+            "Theorem 2's stabilisability solve (mu = 1/gamma^2 = 0) did not finish "
+            f"within the time limit ({rec.seconds:.1f} s); nothing was decided",
+            status=status, hint="raise time_limit, or use tune / method='auto'")
     if not rec.ok:
         lam0 = problem.lambda0 if lam0 is None else lam0
         extra = "" if radius is None else (
@@ -578,7 +583,9 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
         (runs Theorem 2's whole γ search first; see the module docstring).
     time_limit : float, optional
         Seconds for the γ search; when spent, the best certified γ so far is
-        returned (its status says so).
+        returned (its status says so).  A solve still running at the limit is
+        stopped (run in a child process, :func:`hinf_tracking.solvers.deadline`),
+        so the call returns or raises within about `time_limit` seconds.
     balance : bool, optional
         Solve the LMIs for the leader balanced by a diagonal similarity and
         certify the mapped solution in the original coordinates
@@ -649,7 +656,8 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     if isinstance(method, str) and method == "auto":
         from .auto import design_auto
 
-        return design_auto(problem, 60.0 if time_limit is None else time_limit, solver)
+        return design_auto(problem, 60.0 if time_limit is None else time_limit, solver,
+                           radius=radius)
     gamma, eps, p_max, rtol = _check_common(problem, gamma, eps, method, p_max, rtol)
     as_str_choice(route, "route", ("bisection", "sdp"))
     max_modes = as_int_in_range(max_modes, "max_modes", 2, np.inf)
@@ -671,6 +679,18 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
             **solver_options), method)
     check_solver(solver, solver_options)
     t0 = time.perf_counter()
+    # a solve still running at the time limit is stopped (solvers.deadline)
+    with deadline(time_limit):
+        cand, solves = _route(problem, gamma, eps, method, solver, solver_options, p_max,
+                              rtol, route, max_modes, warm_start, time_limit, extra,
+                              constrained)
+    return design_from(problem, cand, method, p_max=p_max,
+                       solve_time=time.perf_counter() - t0, iterations=solves)
+
+
+def _route(problem, gamma, eps, method, solver, solver_options, p_max, rtol, route,
+           max_modes, warm_start, time_limit, extra, constrained):
+    """The γ search (or one feasibility solve) of one method: ``(candidate, solves)``."""
     if method == "theorem2":
         def at(g):
             return _theorem2_at(problem, g, eps, p_max, solver, solver_options, **extra)
@@ -698,8 +718,7 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
                                     at, **extra) if warm_start else None
             search = bisect_gamma(at, rtol, upper=upper, time_limit=time_limit)
             cand, solves = search.best, search.solves
-    return design_from(problem, cand, method, p_max=p_max,
-                       solve_time=time.perf_counter() - t0, iterations=solves)
+    return cand, solves
 
 
 def _theorem2_upper(problem, eps, p_max, rtol, solver, options, spectrum_at, radius=None,
