@@ -34,7 +34,7 @@ SPECTRUM_MAX_ORDER = 8
 THEOREM2_MAX_ORDER = 48
 
 
-def design_auto(problem, time_limit=60.0, solver="cvxopt"):
+def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
     """The best certified design this machine finds within `time_limit` seconds.
 
     Parameters
@@ -46,12 +46,21 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt"):
         interrupted; each γ search stops at its share).
     solver : str, optional
         The PICOS solver of the LMI routes.
+    radius : float in (0, 1], optional
+        A required decay rate: the LMI routes add their disk constraint
+        (``synthesize(radius=)``) and :func:`~hinf_tracking.tuning.tune`
+        keeps every mode's spectral radius at most `radius`
+        (``radius_max=radius``).  None (default): only stability is required,
+        as the H∞ norm itself asks.  The H∞ norm does not see leader modes
+        that the disturbance does not excite, so the γ-optimal gain may then
+        leave such a mode close to the unit circle (slow tracking); the
+        design's spectral radius is in its ``details`` and in the report.
 
     Returns
     -------
     Design
         ``details["auto_report"]``: one dict per route (``route``, ``status``,
-        ``seconds``, ``gamma``, ``achieved_gamma``).
+        ``seconds``, ``gamma``, ``achieved_gamma``, ``spectral_radius``).
 
     Raises
     ------
@@ -65,12 +74,13 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt"):
     >>> d.gamma >= d.achieved_gamma >= d.lower_bound
     True
     """
-    from .synthesis import synthesize
+    from .synthesis import _check_radius, synthesize
     from .tuning import tune
 
     problem = as_problem(problem)
     require_undirected(problem, "synthesize(method='auto')")
     time_limit = as_positive_float(time_limit, "time_limit")
+    radius = _check_radius(radius)
     t0 = time.perf_counter()
     deadline = t0 + time_limit
     report, designs = [], []
@@ -82,7 +92,8 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt"):
         report.append({"route": route, "status": status or (design.status if design else ""),
                        "seconds": seconds,
                        "gamma": design.gamma if design else np.nan,
-                       "achieved_gamma": design.achieved_gamma if design else np.nan})
+                       "achieved_gamma": design.achieved_gamma if design else np.nan,
+                       "spectral_radius": design.spectral_radius if design else np.nan})
 
     lmi_routes = []
     if problem.order <= THEOREM2_MAX_ORDER:
@@ -103,7 +114,7 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt"):
         t1 = time.perf_counter()
         try:       # the balanced leader first (certified in the original coordinates)
             d = synthesize(problem, method=route, solver=solver, time_limit=share,
-                           warm_start=False, balance=True)
+                           warm_start=False, balance=True, radius=radius)
         except (InfeasibleError, HinfTrackingError, ArithmeticError) as exc:
             record(route + " (balanced)", status=f"failed: {exc}",
                    seconds=time.perf_counter() - t1)
@@ -123,7 +134,8 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt"):
         starts = extra + pairs
         if starts:
             try:
-                d = tune(problem, starts=starts, time_limit=max(left(), 0.5))
+                d = tune(problem, starts=starts, time_limit=max(left(), 0.5),
+                         radius_max=radius)
             except InfeasibleError as exc:
                 record("tune (multi-start)", status=f"failed: {exc}",
                        seconds=time.perf_counter() - t1)
