@@ -462,12 +462,13 @@ def case_issue11(graph, order, method, budget):
         elif method == "tune":
             params = inspect.signature(ht.tune).parameters
             if "starts" in params:
-                kw = {"starts": "auto"}
+                # only stability required, as for the baseline
+                kw = {"starts": "auto", "radius_max": None}
                 if "time_limit" in params:
                     kw["time_limit"] = budget
                 d = ht.tune(prob, **kw)
-                out["variant"] = "tune(starts='auto'" + (", time_limit)" if "time_limit" in kw
-                                                         else ")")
+                out["variant"] = "tune(starts='auto', radius_max=None" + (
+                    ", time_limit)" if "time_limit" in kw else ")")
             else:
                 starts = scalable_starts(prob)
                 best = min(starts, key=lambda s: _exact_norm(prob, s[1]))
@@ -516,6 +517,8 @@ def case_issue11(graph, order, method, budget):
         out["status"] = f"{type(exc).__name__}: {str(exc)[:100]}"
     out["seconds"] = time.perf_counter() - t0
     out["achieved"] = None if F is None else _exact_norm(prob, F)
+    if F is not None:
+        out["spectral_radius"] = float(np.max(ht.ModeFamily(prob, F).spectral_radii()))
     return out
 
 
@@ -580,7 +583,7 @@ def bench_issue10(q):
     return res
 
 
-ISSUE11_BUDGET_S = {6: 10, 12: 20, 24: 30, 48: 45}
+ISSUE11_BUDGET_S = {6: 10, 12: 20, 24: 45, 48: 90}
 ISSUE11_METHODS = ("theorem2", "spectrum", "auto", "tune", "nelder_mead")
 PARTIAL = None          # a file the issue-11 rows are saved to after every case
 
@@ -670,6 +673,11 @@ def render_markdown(r):
             f"Vectorised against the naive loop: **{m['ratio']:.0f}×** per step "
             f"({m['vector_ms_per_step']:.2f} ms against {m['naive_ms_per_step']:.1f} ms)."]
     return "\n".join(out)
+
+
+def _gap(rho):
+    """1 - ρ (the slowest mode's distance to the unit circle) for the tables."""
+    return "—" if rho is None else f"{1.0 - rho:.1e}"
 
 
 def _secs(x):
@@ -772,17 +780,17 @@ def render_issue11(r):
         if not sub:
             continue
         out += [f"### 11{'a' if graph == 'paper' else 'b'}. {title}", "",
-                "| order | method | budget | time | achieved γ | γ / lower | γ / upper | "
-                "status |", "| ---: | --- | ---: | ---: | ---: | ---: | ---: | --- |"]
+                "| order | method | budget | time | achieved γ | 1 − ρ | γ / lower | γ / upper | "
+                "status |", "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
         for x in sub:
             if x.get("method") == "lower_bound":
                 if x.get("timeout") or "error" in x:
-                    out.append(f"| {x['order']} | lower bound | — | — | — | — | — | "
+                    out.append(f"| {x['order']} | lower bound | — | — | — | — | — | — | "
                                f"{'timeout' if x.get('timeout') else x['error']} |")
                 else:
                     out.append(f"| {x['order']} | *lower bound* γ_single ∈ "
                                f"[{x['lower']:.4f}, {x['upper']:.4f}] | — | "
-                               f"{_secs(x['seconds'])} | — | — | — | {x['status']} |")
+                               f"{_secs(x['seconds'])} | — | — | — | — | {x['status']} |")
                 continue
             name = {"nelder_mead": "baseline: multi-start Nelder–Mead"}.get(
                 x["method"], x["method"])
@@ -790,20 +798,54 @@ def render_issue11(r):
                 name += f" ({x['variant']})"
             if x.get("timeout"):
                 out.append(f"| {x['order']} | {name} | {x['budget']} s | "
-                           f"**timeout** (killed at {x['timeout_s']:.0f} s) | — | — | — | "
+                           f"**timeout** (killed at {x['timeout_s']:.0f} s) | — | — | — | — | "
                            "timeout |")
                 continue
             if "error" in x:
-                out.append(f"| {x['order']} | {name} | {x['budget']} s | — | — | — | — | "
+                out.append(f"| {x['order']} | {name} | {x['budget']} s | — | — | — | — | — | "
                            f"crashed: {x['error']} |")
                 continue
             ach = x.get("achieved")
             out.append(f"| {x['order']} | {name} | {x['budget_s']} s | {_secs(x['seconds'])} | "
                        f"{'—' if ach is None else f'{ach:.4f}'} | "
+                       f"{_gap(x.get('spectral_radius'))} | "
                        f"{_f(x.get('over_lower'), 3)} | {_f(x.get('over_upper'), 3)} | "
                        f"{x['status'].replace('|', '/')} |")
         out.append("")
+    out += _issue11_targets(rows)
     return "\n".join(out).rstrip()
+
+
+#: the issue's time targets per leader order (seconds)
+ISSUE11_TARGET_S = {12: 60, 24: 300, 48: 600}
+
+
+def _issue11_targets(rows):
+    """Target check: auto against the baseline, same run, same budget."""
+    out = ["### 11c. targets (auto against the baseline of the same run)", "",
+           "| graph | order | auto time | auto γ | baseline γ | auto / baseline | target |",
+           "| --- | ---: | ---: | ---: | ---: | ---: | --- |"]
+    for graph in ("paper", "er20"):
+        for order, limit in ISSUE11_TARGET_S.items():
+            get = {x["method"]: x for x in rows
+                   if x.get("graph") == graph and x.get("order") == order}
+            a, b = get.get("auto"), get.get("nelder_mead")
+            if a is None or b is None:
+                continue
+            ga, gb = a.get("achieved"), b.get("achieved")
+            secs = a.get("seconds")
+            if ga is None or secs is None:
+                verdict = "missed (no design)"
+            elif secs > limit:
+                verdict = f"missed (over {limit} s)"
+            elif order == 48:
+                verdict = "met (finite certified norm)" if np.isfinite(ga) else "missed"
+            else:
+                verdict = "met" if gb is None or ga <= gb else "missed (worse than baseline)"
+            ratio = None if ga is None or gb is None or not np.isfinite(gb) else ga / gb
+            out.append(f"| {graph} | {order} | {_secs(secs) if secs else '—'} | "
+                       f"{_f(ga)} | {_f(gb)} | {_f(ratio, 3)} | {verdict} |")
+    return out + [""]
 
 
 BLOCKS = {"issue10": render_issue10, "issue11": render_issue11}
