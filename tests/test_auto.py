@@ -73,11 +73,48 @@ def test_auto_on_the_paper_example_reports_every_route(paper):
     assert d.achieved_gamma >= d.lower_bound
 
 
+def test_screened_multistart_continues_its_best_start(paper):
+    starts = [("paper", np.array(ht.PAPER_PRINTED["F"])),
+              ("scaled", 0.5 * np.array(ht.PAPER_PRINTED["F"]))]
+    d = ht.tune(paper, starts=starts, time_limit=4.0)
+    table = d.details["starts"]
+    assert [r["start"] for r in table][:2] == ["paper", "scaled"]
+    assert table[-1]["start"].endswith("(continued)")
+    start_norms = [independent_network_norm(paper, F) for _, F in starts]
+    assert d.achieved_gamma <= min(start_norms) * (1 + 1e-9)
+    assert independent_network_norm(paper, d.F) == pytest.approx(d.achieved_gamma, rel=1e-7)
+
+
+def test_auto_with_a_radius_bounds_every_mode(paper):
+    d = ht.synthesize(paper, method="auto", time_limit=15, radius=0.99)
+    rho = max(np.max(np.abs(np.linalg.eigvals(paper.leader_A - (1 - lam) * d.F
+                                              @ paper.C_tilde)))
+              for lam in np.linalg.eigvalsh(paper.D_breve))
+    assert rho <= 0.99 * (1 + 1e-12)
+    assert independent_network_norm(paper, d.F) <= d.gamma * (1 + 1e-7)
+    assert all("spectral_radius" in r for r in d.details["auto_report"])
+
+
+def test_auto_without_a_radius_is_at_least_as_good_as_with_one(paper):
+    free = ht.synthesize(paper, method="auto", time_limit=10)
+    bounded = ht.synthesize(paper, method="auto", time_limit=10, radius=0.98)
+    assert free.achieved_gamma <= bounded.achieved_gamma * (1 + 1e-6)
+
+
+def test_auto_on_an_order_12_leader_keeps_a_short_time_limit():
+    # LMI solves still running at the limit are stopped (solvers.deadline)
+    prob = rotation_problem(12)
+    d = ht.synthesize(prob, method="auto", time_limit=12)
+    assert d.solve_time < 12 + 10           # + the final exact certificate
+    assert np.isfinite(d.gamma)
+    assert independent_network_norm(prob, d.F) <= d.gamma * (1 + 1e-7)
+
+
 @pytest.mark.slow
 def test_auto_on_an_order_12_leader_returns_a_certified_design_in_time():
     prob = rotation_problem(12)
     d = ht.synthesize(prob, method="auto", time_limit=60)
-    assert d.solve_time < 60 + 30           # an LMI solve in progress is not interrupted
+    assert d.solve_time < 60 + 15           # LMI solves are stopped at the limit
     assert np.isfinite(d.gamma)
     assert independent_network_norm(prob, d.F) <= d.gamma * (1 + 1e-7)
     assert any(r["route"] == "spectrum" and "skipped" in r["status"]
