@@ -145,6 +145,8 @@ ROWS = [
      "tol must be a number in [0, 1)"),
     ("ModeFamily stability_tol=-1", lambda: ModeFamily(PROB, F, stability_tol=-1),
      ParameterError, "stability_tol must be None"),
+    ("ModeFamily polish='yes'", lambda: ModeFamily(PROB, F, polish="yes"), InputTypeError,
+     "polish must be True or False"),
     ("ModeFamily.with_gain F shape", lambda: FAM.with_gain(np.ones((1, 3))), DimensionError,
      "F must have shape (3, 1)"),
     ("ModeFamily.matrix lam str", lambda: FAM.matrix("x"), InputTypeError,
