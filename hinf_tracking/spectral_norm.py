@@ -438,6 +438,15 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
 
         bar = tqdm(total=None, desc="network norm: intervals", unit="interval",
                    disable=None if progress is None else False)
+    cost = {"count": [0.0, 1], "sup": [0.0, 1]}    # [seconds, calls] of each test
+
+    def timed_count(a, b):
+        t_c = time.perf_counter()
+        out = src.count(a, b)
+        cost["count"][0] += time.perf_counter() - t_c
+        cost["count"][1] += 1
+        return out
+
     while heap and best < np.inf:                  # best = inf: an unstable mode
         if examined >= max_intervals:
             break
@@ -445,17 +454,31 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         examined += 1
         if bar is not None:
             bar.update()
-        count = src.count(a, b)
-        if count == 0:
-            excluded.append((a, b))
-            continue
+        # the cheaper of the two exclusion tests first: a count (one
+        # factorisation per new end point) or the sup bound (four norms);
+        # their costs are measured as the search goes
+        count_first = cost["count"][0] * cost["sup"][1] <= cost["sup"][0] * cost["count"][1]
+        counted = False
+        if count_first:
+            count, counted = timed_count(a, b), True
+            if count == 0:
+                excluded.append((a, b))
+                continue
         c, r = 0.5 * (a + b), 0.5 * (b - a)
+        t_sup = time.perf_counter()
         g_c = family.g(c)
         var = family.variation_bound(c, r)
+        cost["sup"][0] += time.perf_counter() - t_sup
+        cost["sup"][1] += 1
         sup = g_c + var                            # validated sup of g on [a, b]
         if np.isfinite(sup) and sup * (1 + _SAFETY) < best_low:
             excluded.append((a, b))
             continue
+        if not counted:
+            count = timed_count(a, b)
+            if count == 0:
+                excluded.append((a, b))
+                continue
         if (count is not None and count <= _LEAF) or b - a <= 1e-14 * max(1.0, abs(c)):
             vals, errs, complete = src.window(a, b)
             windows.append((a, b, int(vals.size), bool(complete)))

@@ -131,6 +131,9 @@ FLOP_BUDGET = 1e9
 _EPS = np.finfo(float).eps
 _MAX_WINDOW = 2000          # eigenvalues one Lanczos window may return
 _WINDOW_TOL = 1e-10         # ARPACK tolerance in windows (refined and bounded afterwards)
+_NCV_FACTOR = 2            # ARPACK subspace: ncv = factor * k + 1
+#: (ARPACK tolerance, restarts) tried in turn at the ends of the spectrum
+_EXTREME_TRIES = ((1e-12, 12), (1e-4, 80))
 _SEED = 20130101            # fixed starting vectors: reproducible answers
 _MIN_SPARSE = 64            # smaller blocks are always dense, whatever the route
 
@@ -472,7 +475,8 @@ class _Ldl:
         return np.array(B).reshape(X.shape)
 
     def factors(self):
-        """(L unit lower triangular, CSR; d) of the current factorisation.
+        """(|L| as CSC with L's unit diagonal, d, longest row of L) of the
+        current factorisation.
 
         cvxopt's ``getfactor`` moves the numeric values out of the factor
         object, so the factorisation must be recomputed before another solve.
@@ -482,12 +486,20 @@ class _Ldl:
         self.shift = None
         colptr, rowind, vals = Lc.CCS
         n = self.n
-        L = sp.csc_matrix((np.array(vals, dtype=float).ravel(),
-                           np.array(rowind, dtype=np.int64).ravel(),
-                           np.array(colptr, dtype=np.int64).ravel()), shape=(n, n))
-        d = L.diagonal().copy()         # simplicial LDLᵀ keeps D on L's diagonal
-        L.setdiag(1.0)
-        return L.tocsr(), d
+        indptr = np.frombuffer(colptr, dtype=np.int64) if colptr.typecode == "i" \
+            else np.array(colptr, dtype=np.int64).ravel()
+        indices = np.frombuffer(rowind, dtype=np.int64) if rowind.typecode == "i" \
+            else np.array(rowind, dtype=np.int64).ravel()
+        data = np.abs(np.frombuffer(vals, dtype=float))
+        first = indptr[:-1]
+        if not np.array_equal(indices[first], np.arange(n)):   # pragma: no cover
+            raise RuntimeError("CHOLMOD's L does not start each column at the diagonal")
+        # simplicial LDLᵀ keeps D on L's diagonal
+        d = np.frombuffer(vals, dtype=float)[first].copy()
+        data[first] = 1.0
+        absL = sp.csc_matrix((data, indices, indptr), shape=(n, n))
+        row = int(np.max(np.bincount(indices, minlength=n)))
+        return absL, d, row
 
 
 # --------------------------------------------------------------------------
@@ -591,9 +603,8 @@ class _SparseBlock:
         ldl = self.ldl
         if not ldl.factor(s):
             return None
-        L, d = ldl.factors()
-        absL = abs(L)
-        k = int(np.max(np.diff(L.indptr))) + 2
+        absL, d, row = ldl.factors()
+        k = row + 2
         gamma = k * _EPS / (1.0 - k * _EPS)
         growth = float(np.max(absL @ (np.abs(d) * (absL.T @ np.ones(self.size)))))
         margin = (gamma * growth * (1.0 + 2.0 * k * _EPS)
@@ -655,7 +666,7 @@ class _SparseBlock:
                 bar.update(1 if x.ndim == 1 else x.shape[1])
                 return self._solve_at(s, x)
             op = spla.LinearOperator((n, n), matvec=solve, matmat=solve, dtype=float)
-            ncv = min(n - 1, max(2 * k + 1, 20))
+            ncv = min(n - 1, max(_NCV_FACTOR * k + 1, 20))
             try:
                 mu, X = spla.eigsh(self.M, k=k, sigma=s, which="LM", OPinv=op,
                                    v0=_start_vector(n) if v0 is None else v0,
@@ -672,6 +683,34 @@ class _SparseBlock:
                     near = np.argsort(np.abs(theta - s))[:k]
                     mu, X = theta[near], V[:, near]
         return mu, X, s
+
+    def _extreme_pair(self, sigma):
+        """A Ritz pair at an end of the spectrum of M (shift-invert at sigma).
+
+        Tolerances from tight to loose, each with a small restart budget:
+        clustered ends (rings: relative spacing 1e-9 at 10^5 followers) are
+        not resolved by shift-invert at a distant shift, and the enclosure
+        comes from the residual bound and counts anyway (a looser Ritz pair
+        only widens it).
+        """
+        n = self.size
+        for tol, restarts in _EXTREME_TRIES:
+            with _Bar(self.progress, desc="shift-invert Lanczos (end)", unit="solve") as bar:
+                s = self._factor_near(sigma)
+
+                def solve(x):
+                    bar.update(1 if x.ndim == 1 else x.shape[1])
+                    return self._solve_at(s, x)
+                op = spla.LinearOperator((n, n), matvec=solve, matmat=solve, dtype=float)
+                try:
+                    mu, X = spla.eigsh(self.M, k=1, sigma=s, which="LM", OPinv=op,
+                                       v0=_start_vector(n), ncv=min(n - 1, 20), tol=tol,
+                                       maxiter=restarts)
+                    return mu, X
+                except spla.ArpackNoConvergence:
+                    continue
+        mu, X, _ = self._shift_invert(1, sigma, tol=_EXTREME_TRIES[-1][0])
+        return mu, X
 
     def _lanczos(self, k, which):
         n = self.size
@@ -728,7 +767,7 @@ class _SparseBlock:
         # clustered ends (rings) make tol=0 very slow
         sig_top = self.norm_m * (1.0 + 1e-3) + 1e-12
         for end, sigma in (("max", 0.0), ("min", sig_top)):
-            mu, X, _ = self._shift_invert(1, sigma, tol=1e-12)
+            mu, X = self._extreme_pair(sigma)
             theta, V, R, slack = _rayleigh_ritz(self.M, X, self.norm_m)
             mu0, r = float(theta[0]), _kahan(R, [0], slack)
             if end == "max":
