@@ -98,7 +98,9 @@ def bisect_gamma(feasible_at, rtol, start=1.0, upper=None, max_solves=80,
     stopped = "converged"
 
     def out_of_time():
-        return time_limit is not None and time.perf_counter() - t_start > time_limit
+        # the search's own clock, or a solve stopped by solvers.deadline
+        return (time_limit is not None and time.perf_counter() - t_start > time_limit) or \
+            bool(probes and probes[-1].status.startswith("time limit"))
 
     def probe(g):
         t0 = time.perf_counter()
