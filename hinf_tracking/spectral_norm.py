@@ -528,6 +528,10 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         windows=tuple(windows), eigenvalues_used=np.array(sorted(used)),
         norm_evaluations=family.evaluations - evals0, seconds=time.perf_counter() - t0)
     if not exact and result.relative_width > rtol:
-        method += f"; budget of {max_intervals} intervals spent before rtol={rtol:g}"
+        if examined >= max_intervals and heap:
+            method += f"; budget of {max_intervals} intervals spent before rtol={rtol:g}"
+        else:
+            method += (f"; relative width above rtol={rtol:g}: eigenvalues not proven "
+                       "complete or not located well enough")
         result = dataclasses.replace(result, method=method)
     return result

@@ -358,6 +358,11 @@ def _envelope(mat):
     return perm, pm, bw, env
 
 
+def _rows(M):
+    """Rows of a square matrix (the diagonal entries of its factor L)."""
+    return M.shape[0]
+
+
 def _m_matrix(D, kappa):
     """``M = κ (I - D)`` (CSR, sorted indices)."""
     M = (kappa * (sp.identity(D.shape[0], format="csr") - D)).tocsr()
@@ -432,9 +437,10 @@ class _Ldl:
     before any numeric work; None when they could not be read.
     """
 
-    def __init__(self, M):
+    def __init__(self, M, natural=False):
         from cvxopt import matrix
         n = M.shape[0]
+        self.order = "natural" if natural else "AMD"
         low = sp.tril(M, k=-1, format="coo")
         self.n = n
         self._diag = np.asarray(M.diagonal(), dtype=float).ravel()
@@ -442,7 +448,11 @@ class _Ldl:
         self._I = matrix(np.concatenate([np.arange(n), low.row]).astype(np.int64))
         self._J = matrix(np.concatenate([np.arange(n), low.col]).astype(np.int64))
         with _CholmodOptions() as cholmod:
-            self._F = cholmod.symbolic(self._matrix(0.0))
+            if natural:
+                self._F = cholmod.symbolic(self._matrix(0.0),
+                                           p=matrix(np.arange(n, dtype=np.int64)))
+            else:
+                self._F = cholmod.symbolic(self._matrix(0.0))
         counts = _column_counts(self._F, n)
         self.nnz = None if counts is None else int(np.sum(counts))
         self.flops = None if counts is None else float(np.sum(counts.astype(float) ** 2))
@@ -593,10 +603,10 @@ class _SparseBlock:
 
         ``P (M - sI) Pᵀ + E = L̂ D̂ L̂ᵀ`` with the computed factors: L̂ D̂ L̂ᵀ is
         congruent to D̂ (Sylvester), E is symmetric by construction and
-        ``|E| <= γ_{k+2} |L̂| |D̂| |L̂ᵀ|`` entrywise (k: longest row of L̂; no
-        pivoting; Higham, Thm. 9.3), so ``‖E‖₂ <= γ_{k+2} max_i (|L̂||D̂||L̂ᵀ| 1)_i``
-        (a symmetric nonnegative matrix); forming ``M - sI`` adds
-        ``2 eps (‖M‖ + |s|)``.
+        ``|E_ij| <= γ_{m_ij+2} (|L̂| |D̂| |L̂ᵀ|)_ij`` (m_ij <= min(k_i, k_j)
+        products, k_i the length of row i of L̂; no pivoting; Higham, Thm. 9.3),
+        so ``‖E‖₂ <= ‖E‖∞`` (E symmetric) is at most the largest row sum of
+        that bound; forming ``M - sI`` adds ``2 eps (‖M‖ + |s|)``.
         """
         if s in self._counts:
             return self._counts[s]
@@ -604,10 +614,16 @@ class _SparseBlock:
         if not ldl.factor(s):
             return None
         absL, d, row = ldl.factors()
-        k = row + 2
-        gamma = k * _EPS / (1.0 - k * _EPS)
-        growth = float(np.max(absL @ (np.abs(d) * (absL.T @ np.ones(self.size)))))
-        margin = (gamma * growth * (1.0 + 2.0 * k * _EPS)
+        # entry (i, j) of L D Lᵀ sums at most min(k_i, k_j) products (k_i: the
+        # length of row i of L), so row i of |E| sums to at most
+        # Σ_j γ_{k_j+2} (|L||D||Lᵀ|)_ij, and also to γ_{k_i+2} (|L||D||Lᵀ| 1)_i
+        k = np.bincount(absL.indices, minlength=self.size).astype(float) + 2.0
+        gam = k * _EPS / (1.0 - k * _EPS)
+        absD = np.abs(d)
+        by_col = absL @ (absD * (absL.T @ gam))
+        by_row = gam * (absL @ (absD * (absL.T @ np.ones(self.size))))
+        kmax = float(np.max(k))
+        margin = (float(np.max(np.minimum(by_col, by_row))) * (1.0 + 2.0 * kmax * _EPS)
                   + 2.0 * _EPS * (self.norm_m + abs(s)))
         res = (int(np.sum(d < 0)), int(np.sum(d == 0)), int(np.sum(d > 0)), margin)
         self._counts[s] = res
@@ -617,8 +633,8 @@ class _SparseBlock:
         kappa = self.kappa
         s = kappa * (1.0 - x)
         res = self._inertia_mu(s)
-        how = ("LDLᵀ without pivoting in a fill-reducing (AMD) order, CHOLMOD "
-               "(Sylvester inertia)")
+        how = (f"LDLᵀ without pivoting in {'RCM' if self.ldl.order == 'natural' else 'a fill-reducing (AMD)'}"
+               " order, CHOLMOD (Sylvester inertia)")
         tries, s0 = 0, s
         while res is None and tries < 8:  # an exactly zero pivot: nudge the shift
             tries += 1
@@ -1247,6 +1263,12 @@ class BreveSpectrum:
                         f"{fill_budget}), {ldl.flops:.3g} flops "
                         f"({'<=' if ldl.flops <= flop_budget else '>'} flop_budget="
                         f"{flop_budget:.3g}) from the symbolic analysis")
+            if ok and ldl.nnz is not None and env + _rows(M) <= 2 * ldl.nnz:
+                # banded: the RCM order fills little more and keeps every row of
+                # L short (a ring's AMD order ends with a dense row, whose
+                # rounding bound would widen the count margins)
+                ldl = _Ldl(M, natural=True)
+                fill += f"; RCM order kept (envelope {env})"
             if ok:
                 r = "banded" if bw <= BANDED_EIG_MAX_BANDWIDTH else "factor"
                 why = f"RCM bandwidth {bw}; {fill}"

@@ -147,6 +147,49 @@ def test_unstable_mode_gives_inf_exactly():
     assert res.value == np.inf and dense_reference(prob, bad)[0] == np.inf
 
 
+def test_variation_from_a_nearby_centre_bounds_g():
+    # the bound that reuses the gains at a window's centre holds at points
+    # around v (checked against g itself on a grid)
+    from hinf_tracking.spectral_norm import _variation_from
+    prob = paper_leader(ring_adjacency(400, n_pins=3))
+    fam = ht.ModeFamily(prob, F_PAPER)
+    for c, v, e in ((0.5, 0.52, 0.01), (0.9, 0.88, 0.005), (0.0, -0.03, 0.02)):
+        bound = _variation_from(fam, c, v, e)
+        assert np.isfinite(bound)
+        grid = np.linspace(v - e, v + e, 21)
+        assert np.max(np.abs(fam.curve(grid)[0] - fam.g(v))) <= bound
+    # too far from the centre for the small-gain argument: not proven
+    _, _, _, d = fam.variation_gains(0.5)
+    assert _variation_from(fam, 0.5, 0.5 + 1.1 / d, 1e-6) == np.inf
+
+
+def _ring_star(n):
+    # n pinned followers (weight 2) on a ring: eigenvalues of D̆ are
+    # 1 - (2 + 2 - 2cos(2πk/n))/κ, κ = 4.2 (h = 0.2)
+    rows = np.arange(1, n + 1)
+    adj = sp.csr_matrix((np.full(n, 2.0), (rows, np.zeros(n, int))), shape=(n + 1, n + 1))
+    i = np.arange(1, n + 1)
+    j = np.where(i == n, 1, i + 1)
+    adj = adj + sp.csr_matrix((np.ones(2 * n), (np.r_[i, j], np.r_[j, i])), shape=adj.shape)
+    kappa = 4.0 + 0.2
+    lams = 1 - (2.0 + 2 - 2 * np.cos(2 * np.pi * np.arange(n) / n)) / kappa
+    return adj, lams
+
+
+def test_analytically_known_spectrum_above_the_banded_limit():
+    # the faster twin of the 10^5 test: just above KNOWN_BANDED_MAX, so the
+    # oracle (clustered ring ends) is used
+    from hinf_tracking.spectral_norm import KNOWN_BANDED_MAX
+    adj, lams = _ring_star(KNOWN_BANDED_MAX + 1000)
+    prob = paper_leader(adj)
+    fam = ht.ModeFamily(prob, F_PAPER)
+    ref = np.max(fam.curve(np.unique(np.round(lams, 14)))[0])
+    res = ht.NetworkClosedLoop(prob, F_PAPER).norm_report()
+    assert "factor" in res.method or "banded" in res.method
+    assert res.lower <= ref * (1 + 1e-9) and ref <= res.upper * (1 + 1e-9)
+    assert res.relative_width <= 1e-6
+
+
 @pytest.mark.slow
 def test_analytically_known_spectrum_at_1e5_followers():
     # star of 10^5 pinned followers with no links: D̆ = (h/κ) I, one eigenvalue

@@ -155,6 +155,65 @@ def test_forced_factor_route_on_er():
     assert w.count == np.sum(ev >= x)
 
 
+def test_fill_reducing_ldl_admits_geometric_graphs_beyond_the_rcm_envelope():
+    # a random geometric graph whose RCM envelope exceeds the budget while its
+    # AMD-ordered L is far smaller: factor route, counts exact against eigvalsh
+    n = 1500
+    adj = graphs.random_geometric_adjacency(n, seed=3)
+    spec, ev, D, _ = _setup(adj, fill_budget=15 * n)
+    big = max(spec.blocks, key=lambda b: b.size)
+    assert big.route in ("factor", "banded") and big.fill is not None
+    assert big.envelope > 15 * n >= big.fill
+    assert "AMD-ordered LDLᵀ" in big.reason
+    for idx in (0, 7, n // 3, n // 2, n - 40, len(ev) - 1):
+        x = _gap_points(ev, idx)
+        i = spec.inertia(x)
+        assert i.margin < 1e-9 and "AMD" in i.how
+        assert (i.negative, i.zero, i.positive) == (np.sum(ev < x), 0, np.sum(ev > x))
+    _check_extremes(spec, ev)
+    _check_window(spec, ev, _gap_points(ev, n // 2), _gap_points(ev, n // 2 + 9))
+
+
+def test_ldl_margin_covers_the_backward_error_of_the_factors():
+    # the a-posteriori margin bounds ‖L D Lᵀ - P(M - sI)Pᵀ‖₂ of the computed factors
+    adj = graphs.random_geometric_adjacency(500, seed=2)
+    spec, ev, D, kappa = _setup(adj, route="factor")
+    blk = [b for b in spec._blocks if b.route == "factor"][0]
+    M = blk.M
+    mu = np.linalg.eigvalsh(M.toarray())
+    for s in (0.3 * kappa, 0.5 * (mu[len(mu) // 2] + mu[len(mu) // 2 + 1])):
+        neg, zero, pos, margin = blk._inertia_mu(s)
+        assert (neg, zero, pos) == (np.sum(mu < s), 0, np.sum(mu > s))
+        ldl = blk.ldl
+        assert ldl.factor(s)
+        from cvxopt import cholmod, matrix
+        perm = matrix(np.arange(M.shape[0], dtype=float))
+        cholmod.solve(ldl._F, perm, sys=8)
+        q = np.argsort(np.array(perm).ravel().astype(int))
+        absL, d, _ = ldl.factors()
+        # signs of L are lost in |L|: rebuild L from a fresh factorisation
+        assert ldl.factor(s)
+        Lc = cholmod.getfactor(ldl._F)
+        ldl.shift = None
+        colptr, rowind, vals = Lc.CCS
+        L = sp.csc_matrix((np.array(vals).ravel(), np.array(rowind).ravel(),
+                           np.array(colptr).ravel()), shape=M.shape)
+        np.testing.assert_array_equal(L.diagonal(), d)
+        L.setdiag(1.0)
+        E = (L @ sp.diags(d) @ L.T - (M - s * sp.identity(M.shape[0]))[q][:, q]).toarray()
+        assert np.linalg.norm(E, 2) <= margin
+
+
+def test_flop_budget_sends_expanders_to_the_matvec_route():
+    adj = graphs.erdos_renyi_adjacency(800, seed=6)
+    spec, _, _, _ = _setup(adj, flop_budget=1e5)
+    assert spec.route == "matvec" and "flop_budget" in spec.reason
+    spec, ev, _, _ = _setup(adj, fill_budget=10**8, flop_budget=1e12)
+    assert spec.route == "factor"
+    x = _gap_points(ev, 400)
+    assert spec.count_below(x) == np.sum(ev < x)
+
+
 # ------------------------------------------------------------- matvec route
 
 @pytest.mark.parametrize("n", [800, pytest.param(3000, marks=pytest.mark.slow)])
