@@ -35,6 +35,7 @@ most ``rtol`` (or the budget is spent); the width is always stated, and a
 bracket is never reported as a single number.
 """
 
+import bisect
 import dataclasses
 import heapq
 import time
@@ -362,14 +363,22 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
 
     pending = []                   # (value, error, g, centre): upper bounds to settle
 
+    gain_points = []               # sorted points whose variation gains are known
+
     def var_at(v, e, c):
         """Validated bound on |g(λ) - g(v)| over |λ - v| <= e: from the gains
-        already computed at a nearby centre c when that is finite (no new
-        norm), else from the gains at v (three norms)."""
-        if c is not None:
-            cheap = _variation_from(family, c, v, e)
-            if np.isfinite(cheap):
-                return cheap
+        already computed at a nearby point (the window's centre c, or the
+        nearest point with known gains) when that is finite (no new norm),
+        else from the gains at v (three norms)."""
+        near = [] if c is None else [c]
+        k = bisect.bisect_left(gain_points, v)
+        near += gain_points[max(0, k - 1):k + 1]
+        best_bound = np.inf
+        for p in near:
+            best_bound = min(best_bound, _variation_from(family, p, v, e))
+        if np.isfinite(best_bound):
+            return best_bound
+        bisect.insort(gain_points, float(v))
         return family.variation_bound(v, e)
 
     def at_eigs(values, errors, track_high=True, centre=None):
@@ -468,6 +477,7 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         t_sup = time.perf_counter()
         g_c = family.g(c)
         var = family.variation_bound(c, r)
+        bisect.insort(gain_points, c)
         cost["sup"][0] += time.perf_counter() - t_sup
         cost["sup"][1] += 1
         sup = g_c + var                            # validated sup of g on [a, b]
