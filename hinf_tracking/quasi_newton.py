@@ -85,7 +85,8 @@ def weak_wolfe(fg, x, f, g, d, c1=1e-4, c2=0.9, max_steps=30):
     return 0.0, f, g, False, max_steps
 
 
-def bfgs_weak_wolfe(fg, x0, maxiter=1000, ftol=1e-10, stall=20, first_step=0.1):
+def bfgs_weak_wolfe(fg, x0, maxiter=1000, ftol=1e-10, stall=20, first_step=0.1,
+                    target=None):
     """Minimise a (possibly nonsmooth, possibly infinite) function by BFGS.
 
     Parameters
@@ -103,6 +104,8 @@ def bfgs_weak_wolfe(fg, x0, maxiter=1000, ftol=1e-10, stall=20, first_step=0.1):
     first_step : float, optional
         The first (and each restarted) step is scaled to at most
         ``first_step * max(‖x‖, 1)`` in norm.
+    target : float, optional
+        Stop as soon as ``f <= target`` (e.g. a spectral radius below 1).
 
     Returns
     -------
@@ -134,6 +137,9 @@ def bfgs_weak_wolfe(fg, x0, maxiter=1000, ftol=1e-10, stall=20, first_step=0.1):
     history = [f]
     failures, nit, message = 0, 0, f"maxiter={maxiter} reached"
     while nit < maxiter:
+        if target is not None and f <= target:
+            message = f"target {target:g} reached"
+            break
         gnorm = float(np.linalg.norm(g))
         if gnorm == 0.0:
             message = "zero gradient"

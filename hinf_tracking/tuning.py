@@ -385,6 +385,10 @@ def _start_list(problem, F0, starts, n_random, seed):
 #: would otherwise be chased for ever
 BFGS_FTOL = 1e-6
 
+#: the stabilisation stage stops once every mode's spectral radius is below
+#: ``rmax * (1 - STABILISE_MARGIN)`` (rmax = 1, or the requested radius_max)
+STABILISE_MARGIN = 1e-3
+
 #: fraction of `time_limit` that a multi-start spends screening every start
 #: (an equal share each) before the best one continues with the rest
 SCREEN_FRACTION = 0.4
@@ -417,10 +421,16 @@ def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
     best = {"f": np.inf, "x": F0.ravel().copy()}
     evals = [0]
 
-    def radius(x):
-        return float(np.max(family.with_gain(x.reshape(shape)).spectral_radii(lams)))
+    def radius(x, gradient=False):
+        if deadline is not None and time.perf_counter() > deadline:
+            raise _OutOfTime
+        fam = family.with_gain(x.reshape(shape))
+        if gradient:
+            rho, grad = fam.radius_and_gradient(lams)
+            return rho, grad.ravel()
+        return float(np.max(fam.spectral_radii(lams)))
 
-    rho0 = radius(F0.ravel())
+    rho0 = float(np.max(family.spectral_radii(lams)))
     if radius_max == "F0":
         rmax = rho0 if rho0 < 1.0 else 1.0
     elif radius_max is None:
@@ -493,9 +503,23 @@ def _tune_stages(family, lams, shape, x, f0, limits, radius_max, radius, f_only,
     ``limits["rmax"]`` is the decay-rate bound that `f_only` enforces.
     """
     if not np.isfinite(f0):
-        res = opt.minimize(radius, x, method="Nelder-Mead",
-                           options={"maxiter": 50 * maxiter, "xatol": 1e-10,
-                                    "fatol": 1e-12})
+        # the spectral radius by nonsmooth BFGS (Lewis-Overton's own example),
+        # stopped once every mode is stable with a small margin; Nelder-Mead
+        # if that did not get there; both within the time limit
+        try:
+            goal = limits["rmax"] * (1.0 - STABILISE_MARGIN)
+            res = bfgs_weak_wolfe(lambda z: radius(z, gradient=True), x,
+                                  maxiter=10 * maxiter, target=goal)
+            if res.fun > goal:
+                res = opt.minimize(radius, res.x, method="Nelder-Mead",
+                                   options={"maxiter": 50 * maxiter, "xatol": 1e-10,
+                                            "fatol": 1e-12})
+        except _OutOfTime:
+            raise InfeasibleError("the time limit was reached while stabilising F0 "
+                                  "(no stabilising gain found in time)",
+                                  status="stabilise: time limit",
+                                  hint="raise time_limit, or start from a stabilising gain"
+                                  ) from None
         stages.append(f"stabilise: spectral radius {res.fun:.6g}")
         if radius_max == "F0":
             limits["rmax"] = 1.0
