@@ -346,8 +346,12 @@ def case_scale(graph, n, seed=1):
     t, rep = timed(lambda: net.norm_report(progress=False))
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
+    blocks = prob.spectrum.blocks if prob.is_sparse else ()
+    fills = [b.fill for b in blocks if getattr(b, "fill", None) is not None]
     return {"graph": graph, "followers": n, "graph_s": t1 - t0, "problem_s": t2 - t1,
             "seconds": t, "peak_traced_mib": peak / 2**20, "maxrss_mib": _maxrss_mib(),
+            "nnz_d": int(prob.D_breve.nnz) if prob.is_sparse else None,
+            "fill_l": int(sum(fills)) if fills else None,
             **{"report_" + k: v for k, v in _report_dict(rep).items()}}
 
 
@@ -457,7 +461,11 @@ def case_issue11(graph, order, method, budget):
     F = None
     try:
         if method in ("theorem2", "spectrum", "auto"):
-            d = ht.synthesize(prob, method=method, time_limit=budget)
+            # an LMI route reports within 60 s (the issue's limit); auto shares
+            # its budget and caps each LMI route at 60 s itself
+            limit = budget if method == "auto" else min(budget, LMI_REPORT_S)
+            out["time_limit"] = limit
+            d = ht.synthesize(prob, method=method, time_limit=limit)
             F, out["status"] = d.F, str(d.status)
         elif method == "tune":
             params = inspect.signature(ht.tune).parameters
@@ -584,6 +592,8 @@ def bench_issue10(q):
 
 
 ISSUE11_BUDGET_S = {6: 10, 12: 20, 24: 45, 48: 90}
+#: no LMI route may run longer than this without reporting (issue 11)
+LMI_REPORT_S = 60
 ISSUE11_METHODS = ("theorem2", "spectrum", "auto", "tune", "nelder_mead")
 PARTIAL = None          # a file the issue-11 rows are saved to after every case
 
@@ -694,8 +704,10 @@ def _scale_row(x):
     if "error" in x:
         return head + f" **failed**: {x['error']} | — | — | — | — | — | — |"
     met = "met" if x["seconds"] <= x["target_s"] else "**missed**"
+    fill = (f"; L {x['fill_l']:,} entries, D̆ {x['nnz_d']:,}" if x.get("fill_l")
+            else (f"; D̆ {x['nnz_d']:,} entries" if x.get("nnz_d") else ""))
     return (head + f" {_secs(x['seconds'])} ({met}) | {_secs(x['graph_s'])} | "
-            f"{x['peak_traced_mib']:.0f} MiB / {x['maxrss_mib']:.0f} MiB | "
+            f"{x['peak_traced_mib']:.0f} MiB / {x['maxrss_mib']:.0f} MiB{fill} | "
             f"{x['report_kind']} | {x['report_relative_width']:.1e} | "
             f"{x['report_norm_evaluations']:,} | {x['report_method']} |")
 
@@ -705,7 +717,8 @@ def render_issue10(r):
     out = [f"**Run of {r['date']}** on `{r['machine']}`.", "",
            "### 10a. `norm_report()` on random graphs (paper's leader and F)", "",
            "| graph | followers | target | `norm_report()` | graph build | peak memory "
-           "(tracemalloc / ru_maxrss) | kind | relative width | norm evaluations | "
+           "(tracemalloc / ru_maxrss; nonzeros of L and D̆) | kind | relative width | "
+           "norm evaluations | "
            "method |", "| --- | ---: | ---: | ---: | ---: | ---: | --- | ---: | ---: | --- |"]
     out += [_scale_row(x) for x in r["issue10"]["scale"]]
     out += ["", "### 10b. Exactness against the dense route (every eigenvalue, every mode)", "",

@@ -6,8 +6,9 @@ A newcomer should not need to know which route works at which leader order.
 1. the LMI routes that are affordable at this order (Theorem 2 up to order
    48, the spectrum LMI up to order :data:`SPECTRUM_MAX_ORDER`, where one of its
    solves takes seconds rather than minutes), on the balanced leader
-   (:mod:`hinf_tracking.scaling`), each with its share of the budget and its
-   γ search stopped early on solver trouble;
+   (:mod:`hinf_tracking.scaling`), each with a quarter of what is left of the
+   budget (at most :data:`LMI_ROUTE_MAX_S`), its γ search stopped early on
+   solver trouble and any solve still running at its share stopped;
 2. a multi-start :func:`~hinf_tracking.tuning.tune` from the scalable Riccati
    starts of :mod:`hinf_tracking.starts` *and* the LMI gains found, with what
    is left of the budget;
@@ -26,12 +27,15 @@ import numpy as np
 from ._validation import as_positive_float, as_problem, require_undirected
 from .exceptions import HinfTrackingError, InfeasibleError
 
-__all__ = ["design_auto", "SPECTRUM_MAX_ORDER", "THEOREM2_MAX_ORDER"]
+__all__ = ["design_auto", "SPECTRUM_MAX_ORDER", "THEOREM2_MAX_ORDER", "LMI_ROUTE_MAX_S"]
 
 #: the spectrum LMI is tried up to this leader order (its solves grow fast)
 SPECTRUM_MAX_ORDER = 8
 #: Theorem 2's LMI is tried up to this leader order
 THEOREM2_MAX_ORDER = 48
+#: seconds at most for each LMI route (a quarter of what is left, capped):
+#: every route reports within this time, its solves stopped if need be
+LMI_ROUTE_MAX_S = 60.0
 
 
 def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
@@ -42,8 +46,10 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
     problem : TrackingProblem
         Undirected follower graph.
     time_limit : float, optional
-        Seconds for all routes together (an LMI solve in progress is not
-        interrupted; each γ search stops at its share).
+        Seconds for all routes together; an LMI solve still running at its
+        route's share is stopped (:func:`hinf_tracking.solvers.deadline`), so
+        the call returns within about `time_limit` plus the final exact
+        certificate.
     solver : str, optional
         The PICOS solver of the LMI routes.
     radius : float in (0, 1], optional
@@ -107,7 +113,7 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
         record("spectrum", status=f"skipped: leader order {problem.order} > "
                                   f"{SPECTRUM_MAX_ORDER} (one solve takes minutes)")
     for route in lmi_routes:
-        share = 0.25 * left()
+        share = min(0.25 * left(), LMI_ROUTE_MAX_S)
         if share <= 0.5:
             record(route, status="skipped: time limit")
             continue
