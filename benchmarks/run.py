@@ -819,7 +819,8 @@ def render_issue11(r):
                            f"crashed: {x['error']} |")
                 continue
             ach = x.get("achieved")
-            out.append(f"| {x['order']} | {name} | {x['budget_s']} s | {_secs(x['seconds'])} | "
+            out.append(f"| {x['order']} | {name} | {x.get('time_limit', x['budget_s']):g} s | "
+                       f"{_secs(x['seconds'])} | "
                        f"{'—' if ach is None else f'{ach:.4f}'} | "
                        f"{_gap(x.get('spectral_radius'))} | "
                        f"{_f(x.get('over_lower'), 3)} | {_f(x.get('over_upper'), 3)} | "

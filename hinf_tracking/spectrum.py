@@ -744,7 +744,8 @@ class _SparseBlock:
         M = sI - B with B >= 0 (D̆ entrywise nonnegative), so for every y > 0
         ``min_i (My)_i / y_i <= μ_min(M) = s - ρ(B) <= max_i (My)_i / y_i``
         (Collatz-Wielandt for B).  (My)_i is computed with an absolute error
-        at most ``γ_row (|M| y)_i``, which is allowed for.
+        at most ``γ_row (|M| y)_i``, which is allowed for, as are the division
+        and the forming of M from D̆ (``2 eps ‖M‖``, as for the counts).
         """
         if not self.nonneg:
             return None
@@ -757,7 +758,8 @@ class _SparseBlock:
             if not np.all(y > 0):
                 continue
             ratio = (self.M @ y) / y
-            err = g * (absM @ y) / y + 4.0 * _EPS * np.abs(ratio)
+            # rounding of (My)_i, of the division, and of forming M from D̆
+            err = g * (absM @ y) / y + 4.0 * _EPS * np.abs(ratio) + 2.0 * _EPS * self.norm_m
             lo = max(lo, float(np.min(ratio - err)))
             hi = min(hi, float(np.max(ratio + err)))
         return None if not np.isfinite(lo) else (lo, hi)
