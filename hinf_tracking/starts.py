@@ -35,6 +35,8 @@ References
    Letters 54(3), 237-249, 2005 (the MARE and the Mahler measure).
 """
 
+import functools
+
 import numpy as np
 import scipy.linalg as sla
 
@@ -108,6 +110,12 @@ def _cov(value, size, name):
     return M
 
 
+#: process-noise weights q (Q = qI) tried by :func:`dare_start`
+DARE_Q_LADDER = (1.0, 1e-2, 1e-4, 1e-6, 1e-8)
+#: modified-ARE iterations per margin tried by :func:`scalable_starts`
+SCALABLE_MARE_ITER = 150
+
+
 def _centres(s_min, s_max):
     return {"s_min": s_min, "s_max": s_max, "geometric": float(np.sqrt(s_min * s_max)),
             "arithmetic": 0.5 * (s_min + s_max)}
@@ -121,10 +129,11 @@ def dare_start(problem, process_cov=None, noise_cov=None):
     ``K = ÂXC̃ᵀ(C̃XC̃ᵀ + R)⁻¹`` (``Â - KC̃`` is Schur) and returns ``F = K / s``
     with s the centre of ``[s_min, s_max]`` (s_min, s_max, geometric or
     arithmetic mean) that gives the smallest largest spectral radius over the
-    modes.  Without `process_cov`, ``Q = qI`` for q in (1, 1e-2, 1e-4) (a
-    smaller q gives a lower gain and a wider gain margin on marginally stable
-    leaders) and the best (q, s) is kept: three DAREs and twelve batched
-    eigenvalue calls.
+    modes.  Without `process_cov`, ``Q = qI`` for q in :data:`DARE_Q_LADDER`
+    (1 down to 1e-8: a smaller q gives a lower gain and a wider gain margin on
+    marginally stable leaders; an order-48 rotation leader on a 20-follower
+    graph with s_max/s_min = 40 needs q = 1e-8) and the best (q, s) is kept:
+    five DAREs and twenty batched eigenvalue calls.
 
     Parameters
     ----------
@@ -163,7 +172,7 @@ def dare_start(problem, process_cov=None, noise_cov=None):
     """
     problem = _require(problem)
     R = _cov(noise_cov, problem.m_y, "noise_cov")
-    qs = (1.0, 1e-2, 1e-4) if process_cov is None else (None,)
+    qs = DARE_Q_LADDER if process_cov is None else (None,)
     lams = _distinct_lams(problem)
     s_min, s_max = scale_interval(problem)
     centres = _centres(s_min, s_max)
@@ -481,7 +490,8 @@ def scalable_starts(problem, n_random=0, seed=None):
         seed = as_nonneg_int(seed, "seed")
     lams = _distinct_lams(problem)
     out = []
-    for name, fn in (("dare", dare_start), ("low_gain", low_gain_start),
+    low_gain = functools.partial(low_gain_start, max_iter=SCALABLE_MARE_ITER)
+    for name, fn in (("dare", dare_start), ("low_gain", low_gain),
                      ("hinf_filter", hinf_filter_start)):
         try:
             F = fn(problem)
