@@ -335,24 +335,35 @@ def _report_dict(rep):
 
 
 def case_scale(graph, n, seed=1):
-    """norm_report() on a random graph of n followers: time, memory, kind."""
+    """norm_report() on a random graph of n followers: time, memory, kind.
+
+    The time is measured with tracemalloc off (tracing was measured to slow
+    norm_report() 3.7-4.6x); the traced peak comes from a second run on a
+    fresh NetworkClosedLoop, after the timed result has been printed as a
+    CASE-PARTIAL line (kept when the guard stops the traced run).
+    """
     t0 = time.perf_counter()
     adj = _graph(graph, n, seed)
     t1 = time.perf_counter()
     prob = problem_on(adj)
     net = ht.NetworkClosedLoop(prob, F_PAPER)
     t2 = time.perf_counter()
-    tracemalloc.start()
     t, rep = timed(lambda: net.norm_report(progress=False))
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
     blocks = prob.spectrum.blocks if prob.is_sparse else ()
     fills = [b.fill for b in blocks if getattr(b, "fill", None) is not None]
-    return {"graph": graph, "followers": n, "graph_s": t1 - t0, "problem_s": t2 - t1,
-            "seconds": t, "peak_traced_mib": peak / 2**20, "maxrss_mib": _maxrss_mib(),
-            "nnz_d": int(prob.D_breve.nnz) if prob.is_sparse else None,
-            "fill_l": int(sum(fills)) if fills else None,
-            **{"report_" + k: v for k, v in _report_dict(rep).items()}}
+    out = {"graph": graph, "followers": n, "graph_s": t1 - t0, "problem_s": t2 - t1,
+           "seconds": t, "peak_traced_mib": None, "maxrss_mib": _maxrss_mib(),
+           "nnz_d": int(prob.D_breve.nnz) if prob.is_sparse else None,
+           "fill_l": int(sum(fills)) if fills else None,
+           **{"report_" + k: v for k, v in _report_dict(rep).items()}}
+    print("CASE-PARTIAL " + json.dumps(out, default=float), flush=True)
+    net2 = ht.NetworkClosedLoop(problem_on(adj), F_PAPER)
+    tracemalloc.start()
+    net2.norm_report(progress=False)
+    out["peak_traced_mib"] = tracemalloc.get_traced_memory()[1] / 2**20
+    tracemalloc.stop()
+    out["maxrss_mib"] = _maxrss_mib()
+    return out
 
 
 def case_exact(graph, n, seed=1, routes=("factor", "matvec")):
@@ -543,7 +554,12 @@ def run_case(name, timeout, **kw):
     try:
         proc = subprocess.run([sys.executable, os.path.abspath(__file__), "--case", spec],
                               capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
+    except subprocess.TimeoutExpired as exc:
+        text = exc.stdout.decode() if isinstance(exc.stdout, bytes) else (exc.stdout or "")
+        for line in reversed(text.splitlines()):
+            if line.startswith("CASE-PARTIAL "):     # timed; the traced run overran
+                return {**json.loads(line[len("CASE-PARTIAL "):]), "timeout": False,
+                        "traced_timeout": True, "wall_s": time.perf_counter() - t0}
         return {**kw, "followers": kw.get("n"), "timeout": True, "timeout_s": timeout,
                 "wall_s": time.perf_counter() - t0}
     wall = time.perf_counter() - t0
@@ -694,6 +710,14 @@ def _secs(x):
     return "—" if x is None else (f"{x:.2f} s" if x < 100 else f"{x:.0f} s")
 
 
+def _route(method):
+    """The spectrum route named in a NetworkNorm.method text."""
+    import re
+
+    m = re.search(r"\((\w+) spectrum route", method or "")
+    return f"{m.group(1)} route" if m else "route not stated"
+
+
 def _scale_row(x):
     head = f"| {x['graph'].upper()} | {x['followers']:,} | {x['target_s']:.0f} s |"
     if x.get("skipped"):
@@ -706,8 +730,10 @@ def _scale_row(x):
     met = "met" if x["seconds"] <= x["target_s"] else "**missed**"
     fill = (f"; L {x['fill_l']:,} entries, D̆ {x['nnz_d']:,}" if x.get("fill_l")
             else (f"; D̆ {x['nnz_d']:,} entries" if x.get("nnz_d") else ""))
+    traced = ("— (traced run stopped by the guard)" if x.get("peak_traced_mib") is None
+              else f"{x['peak_traced_mib']:.0f} MiB")
     return (head + f" {_secs(x['seconds'])} ({met}) | {_secs(x['graph_s'])} | "
-            f"{x['peak_traced_mib']:.0f} MiB / {x['maxrss_mib']:.0f} MiB{fill} | "
+            f"{traced} / {x['maxrss_mib']:.0f} MiB{fill} | "
             f"{x['report_kind']} | {x['report_relative_width']:.1e} | "
             f"{x['report_norm_evaluations']:,} | {x['report_method']} |")
 
@@ -759,7 +785,8 @@ def render_issue10(r):
         out.append(f"| {x['followers']:,} | [{x['lambda_min']:.6f}, {x['lambda_max']:.6f}] | "
                    f"{x['report_lam']:.6f} | {'yes' if x['interior'] else 'no'} | "
                    f"{x['g_ends'][0]:.4f}, {x['g_ends'][1]:.4f} | {x['report_lower']:.6f} | "
-                   f"{x['report_kind']} | {chk} | {x['seconds']:.2f} s |")
+                   f"{x['report_kind']} ({_route(x['report_method'])}) | {chk} | "
+                   f"{x['seconds']:.2f} s |")
     out += ["", "### 10d. No regression on the banded rings of §2", "",
             "| followers | before (§2 total, `hinfnorm(\"modes\")`) | now `hinfnorm()` "
             "(auto → spectral) | now `hinfnorm(\"modes\")` | ratio now auto / now modes | "
