@@ -81,7 +81,7 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
     True
     """
     from .synthesis import _check_radius, synthesize
-    from .tuning import tune
+    from .tuning import _start_list, tune
 
     problem = as_problem(problem)
     require_undirected(problem, "synthesize(method='auto')")
@@ -131,8 +131,6 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
     t1 = time.perf_counter()
     if left() > 0.5:
         try:
-            from .tuning import _start_list
-
             pairs = _start_list(problem, None, "auto", 0, None)
         except InfeasibleError as exc:
             pairs = []

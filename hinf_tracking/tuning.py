@@ -309,17 +309,18 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
         # so the result is never worse than the best start
         share = None if deadline is None else t1 + max(screen_end - t1, 0.0) / (
             len(start_list) - k)
-        start_norm = ModeFamily(problem, F, tol=tol).network_norm()[0] \
-            if spectrum_route(problem) is None else np.nan
+        large = spectrum_route(problem) is not None
         try:
             d = _tune_one(problem, F, maxiter, tol, polish, radius_max, share)
         except InfeasibleError as exc:
+            start_norm = np.nan if large else ModeFamily(problem, F, tol=tol).network_norm()[0]
             table.append({"start": name, "start_norm": start_norm, "tuned_norm": np.inf,
                           "seconds": time.perf_counter() - t1, "status": str(exc)})
             continue
         d.details["start"] = name
         designs.append(d)
-        table.append({"start": name, "start_norm": start_norm,
+        # the run's own exact norm of its start (every distinct mode, small graphs)
+        table.append({"start": name, "start_norm": np.nan if large else d.details["f0"],
                       "tuned_norm": d.achieved_gamma, "seconds": time.perf_counter() - t1,
                       "status": "ok"})
     if not designs:
@@ -461,7 +462,7 @@ def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
     def f_only(x):
         return fg(x, gradient=False)[0]
 
-    f0, _ = network_norm_and_gradient(problem, F0, lams, tol)
+    f0 = float(np.max(exact.curve(lams)[0]))      # exact (polished) norm of the start
     f_only(F0.ravel())
     x = F0.ravel()
     stages = []
