@@ -669,6 +669,16 @@ class _SparseBlock:
             self._factor_near(s)
         return self.ldl.solve(X)
 
+    def _inverse_operator(self, s, bar):
+        """``(M - sI)⁻¹`` as a LinearOperator on the factorisation at s; every
+        solve is counted on the progress bar."""
+        n = self.size
+
+        def solve(x):
+            bar.update(1 if x.ndim == 1 else x.shape[1])
+            return self._solve_at(s, x)
+        return spla.LinearOperator((n, n), matvec=solve, matmat=solve, dtype=float)
+
     def _shift_invert(self, k, sigma, v0=None, tol=0.0):
         """k eigenpairs of M nearest sigma (shift-invert Lanczos on the LDLᵀ
         factorisation); an unconverged run returns the Ritz pairs it has
@@ -677,11 +687,7 @@ class _SparseBlock:
         k = min(k, n - 2)
         with _Bar(self.progress, desc="shift-invert Lanczos", unit="solve") as bar:
             s = self._factor_near(sigma)
-
-            def solve(x):
-                bar.update(1 if x.ndim == 1 else x.shape[1])
-                return self._solve_at(s, x)
-            op = spla.LinearOperator((n, n), matvec=solve, matmat=solve, dtype=float)
+            op = self._inverse_operator(s, bar)
             ncv = min(n - 1, max(_NCV_FACTOR * k + 1, 20))
             try:
                 mu, X = spla.eigsh(self.M, k=k, sigma=s, which="LM", OPinv=op,
@@ -694,7 +700,7 @@ class _SparseBlock:
                     rng = np.random.default_rng(_SEED)
                     Y = rng.standard_normal((n, k + 4))
                     for _ in range(8):
-                        Y, _ = np.linalg.qr(solve(Y))
+                        Y, _ = np.linalg.qr(op.matmat(Y))
                     theta, V, _, _ = _rayleigh_ritz(self.M, Y, self.norm_m)
                     near = np.argsort(np.abs(theta - s))[:k]
                     mu, X = theta[near], V[:, near]
@@ -713,11 +719,7 @@ class _SparseBlock:
         for tol, restarts in _EXTREME_TRIES:
             with _Bar(self.progress, desc="shift-invert Lanczos (end)", unit="solve") as bar:
                 s = self._factor_near(sigma)
-
-                def solve(x):
-                    bar.update(1 if x.ndim == 1 else x.shape[1])
-                    return self._solve_at(s, x)
-                op = spla.LinearOperator((n, n), matvec=solve, matmat=solve, dtype=float)
+                op = self._inverse_operator(s, bar)
                 try:
                     mu, X = spla.eigsh(self.M, k=1, sigma=s, which="LM", OPinv=op,
                                        v0=_start_vector(n), ncv=min(n - 1, 20), tol=tol,
