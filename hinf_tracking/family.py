@@ -366,11 +366,11 @@ class ModeFamily:
             dt = prob.dt
             zero = np.zeros
             a = hinfnorm_abcd(A0, self._F, prob.C, zero((prob.p, prob.m_y)), dt, self._tol,
-                              check_stability=False)[0]
+                              check_stability=False, polish=self._polish)[0]
             b = hinfnorm_abcd(A0, prob.B_hat_w, prob.C_tilde, zero((prob.m_y, prob.m_w)), dt,
-                              self._tol, check_stability=False)[0]
+                              self._tol, check_stability=False, polish=self._polish)[0]
             d = hinfnorm_abcd(A0, self._F, prob.C_tilde, zero((prob.m_y, prob.m_y)), dt,
-                              self._tol, check_stability=False)[0]
+                              self._tol, check_stability=False, polish=self._polish)[0]
             out = (g, a, b, d)
             self._evaluations += 3
         self._cache[key] = out

@@ -265,6 +265,25 @@ def _variation_from(family, c, v, e):
     return float(e * a_v * b_v * allow / (1.0 - e * d_v * allow))
 
 
+#: a child interval keeps its parent's variation gains while their distance
+#: ``δ`` satisfies ``δ d < INHERIT_DD`` (then the inherited bound is within
+#: about ``3 δ d`` of what the child's own gains would give)
+INHERIT_DD = 0.05
+
+
+def _inherited_bound(family, source, c, r):
+    """``(bound, source)``: the variation of g over ``|λ - c| <= r`` from the
+    gains at `source` (:func:`_variation_from`, no new norm), and `source`;
+    ``(inf, c)`` when there is no source or it is too far for the bound to be
+    sharp (``δ d >= INHERIT_DD``), so that the caller computes c's own gains."""
+    if not np.isfinite(source):
+        return float("inf"), c
+    d = family.variation_gains(source)[3]
+    if not abs(c - source) * d < INHERIT_DD:
+        return float("inf"), c
+    return _variation_from(family, source, c, r), source
+
+
 def _source(problem, spectrum):
     if spectrum is not None:
         return _OracleSpectrum(spectrum)
@@ -437,9 +456,11 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         if point > best:
             best, best_lam, best_f = point, lam, fp
 
-    excluded, windows, settled = [], [], []
+    excluded, windows, settled, within = [], [], [], []
     proven_complete = True
-    heap = [(-np.inf, lo, hi)]     # (−(sup bound of g), a, b): most promising first
+    # (−(sup bound of g), a, b, the point whose variation gains bound it):
+    # most promising first
+    heap = [(-np.inf, lo, hi, np.nan)]
     examined = 0
     bar = None
     if progress or (progress is None and src.route == "matvec"):
@@ -459,7 +480,7 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     while heap and best < np.inf:                  # best = inf: an unstable mode
         if examined >= max_intervals:
             break
-        _, a, b = heapq.heappop(heap)
+        _, a, b, parent = heapq.heappop(heap)
         examined += 1
         if bar is not None:
             bar.update()
@@ -476,13 +497,26 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         c, r = 0.5 * (a + b), 0.5 * (b - a)
         t_sup = time.perf_counter()
         g_c = family.g(c)
-        var = family.variation_bound(c, r)
-        bisect.insort(gain_points, c)
+        # the variation from the gains of the point that bounded the parent
+        # (one norm, g(c)); the interval's own gains (three more) only when
+        # the parent's are too far from c to give a sharp bound (INHERIT_DD)
+        var, source = _inherited_bound(family, parent, c, r)
+        if not np.isfinite(var):
+            var, source = family.variation_bound(c, r), c
+            bisect.insort(gain_points, c)
         cost["sup"][0] += time.perf_counter() - t_sup
         cost["sup"][1] += 1
         sup = g_c + var                            # validated sup of g on [a, b]
         if np.isfinite(sup) and sup * (1 + _SAFETY) < best_low:
             excluded.append((a, b))
+            continue
+        if not src.can_count and np.isfinite(sup) \
+                and sup <= best_low * (1 + EXACT_RTOL):
+            # no counts (matvec): g stays within EXACT_RTOL of a value proven
+            # at an eigenvalue, so whatever eigenvalues lie here cannot move
+            # the norm by more than that (the same rule as for eigenvalues
+            # known to within an error)
+            within.append((a, b, sup))
             continue
         if not counted:
             count = timed_count(a, b)
@@ -497,7 +531,8 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
                 proven_complete = False
                 settled.append((a, b, sup))
             continue
-        if count is None and np.isfinite(var) and var <= 0.25 * rtol * g_c:
+        if count is None and np.isfinite(var) and var <= 0.25 * rtol * g_c and (
+                g_c > best_low * (1 + EXACT_RTOL) or var <= 0.25 * EXACT_RTOL * g_c):
             # no counts (matvec) and splitting cannot sharpen the bound further:
             # keep it in the bracket, after looking for eigenvalues where g
             # exceeds what is known
@@ -508,8 +543,9 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
                 improve(vals, errs, c)
             settled.append((a, b, sup))
             continue
-        heapq.heappush(heap, (-sup if np.isfinite(sup) else -np.inf, a, c))
-        heapq.heappush(heap, (-sup if np.isfinite(sup) else -np.inf, c, b))
+        key = -sup if np.isfinite(sup) else -np.inf
+        heapq.heappush(heap, (key, a, c, source))
+        heapq.heappush(heap, (key, c, b, source))
     if bar is not None:
         bar.close()
     # what remains unproven: intervals left on the heap, settled intervals and
@@ -524,9 +560,9 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     else:
         leftover = [family.g(0.5 * (a + b)) + family.variation_bound(0.5 * (a + b),
                                                                       0.5 * (b - a))
-                    for _, a, b in heap]
+                    for _, a, b, _ in heap]
         lower = best_low
-        upper = max([best] + highs + [s_ for _, _, s_ in settled] + leftover)
+        upper = max([best] + highs + [s_ for _, _, s_ in settled + within] + leftover)
     how_windows = "eigenvalues known" if src.route == "dense" else (
         "shift-invert Lanczos checked by inertia counts" if src.can_count
         else "Lanczos without counts (matvec only)")

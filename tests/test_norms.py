@@ -342,3 +342,49 @@ def test_grid_lower_bound(seed, dtime):
 def test_improper_transfer_function_is_our_error():
     with pytest.raises(ParameterError, match="proper"):
         ht.hinfnorm(ct.tf([1, 2, 3], [1, 1]))
+
+
+# --- the peak polish near the boundary (AB13DD misses there) ------------------
+def _local_peak(A, B, C, w0, half):
+    """Reference: Brent's bounded maximisation of σ_max(G(e^{jω})) (plain solve
+    and SVD, an independent evaluation) over [w0 - half, w0 + half]."""
+    import scipy.optimize as opt
+
+    def neg(w):
+        G = C @ np.linalg.solve(np.exp(1j * w) * np.eye(A.shape[0]) - A, B)
+        return -np.linalg.svd(G, compute_uv=False)[0]
+
+    res = opt.minimize_scalar(neg, bounds=(max(0.0, w0 - half), min(np.pi, w0 + half)),
+                              method="bounded", options={"xatol": 1e-9 * half})
+    return -res.fun
+
+
+@pytest.mark.parametrize("lam", [0.9998396281256249, 0.999929829617133, 0.9999796908237909,
+                                 0.9999982987457201])
+def test_polish_recovers_the_peak_that_ab13dd_misses(lam):
+    # paper leader, printed F, modes with 1 - ρ from 8.7e-6 down to 9.3e-8: AB13DD
+    # (tol 1e-10) alone returns up to 1e-3 below σ_max's own peak (measured)
+    from hinf_tracking.norms import hinfnorm_abcd
+
+    fam = ht.ModeFamily(ht.paper_example(), ht.PAPER_PRINTED["F"])
+    A, B, C, D = fam.realisation(lam)
+    raw = hinfnorm_abcd(A, B, C, D, True, polish=False)[0]
+    polished, fpeak = hinfnorm_abcd(A, B, C, D, True)
+    ev = np.linalg.eigvals(A)
+    k = int(np.argmax(np.abs(ev)))
+    dist = 1 - abs(ev[k])
+    ref = _local_peak(A, B, C, abs(np.angle(ev[k])), 20 * dist)
+    assert polished >= raw
+    assert polished == pytest.approx(ref, rel=1e-8)
+    # the returned value is σ_max at the returned frequency
+    G = C @ np.linalg.solve(np.exp(1j * fpeak) * np.eye(3) - A, B)
+    assert np.linalg.svd(G, compute_uv=False)[0] == pytest.approx(polished, rel=1e-12)
+
+
+def test_polish_is_skipped_away_from_the_boundary():
+    from hinf_tracking.norms import hinfnorm_abcd
+
+    fam = ht.ModeFamily(ht.paper_example(), ht.PAPER_PRINTED["F"])
+    A, B, C, D = fam.realisation(0.5)          # every pole well inside (1 - ρ > 1e-3)
+    assert np.max(np.abs(np.linalg.eigvals(A))) < 1 - 1e-3
+    assert hinfnorm_abcd(A, B, C, D, True) == hinfnorm_abcd(A, B, C, D, True, polish=False)
