@@ -389,9 +389,13 @@ def case_exact(graph, n, seed=1, routes=("factor", "matvec")):
     return out
 
 
-def case_interior(n, dense_check):
-    """The interior-maximum construction of tests/test_spectral_norm.py at n followers."""
+def case_interior(n, dense_check, route=None):
+    """The interior-maximum construction of tests/test_spectral_norm.py at n followers
+    (route="matvec": the oracle forced onto matrix-vector products, as for an
+    expander too large to factorise)."""
     from hinf_tracking.graphs import erdos_renyi_adjacency
+    from hinf_tracking.spectral_norm import network_norm
+    from hinf_tracking.spectrum import BreveSpectrum
 
     adj = erdos_renyi_adjacency(n, 3.0, 1.0, pin_weight=2.0, seed=5)
     prob = ht.TrackingProblem(A_INTERIOR, 2, 0.5 * np.eye(2), np.eye(2), adj, np.eye(2),
@@ -399,7 +403,14 @@ def case_interior(n, dense_check):
     lo, hi = prob.lambda_extremes
     F = F_INTERIOR * 0.95 / (1 - lo)
     net = ht.NetworkClosedLoop(prob, F)
-    t, rep = timed(lambda: net.norm_report(progress=False))
+    if route is None:
+        t, rep = timed(lambda: net.norm_report(progress=False))
+    else:
+        def forced():
+            spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=100,
+                                 route=route, progress=False)
+            return network_norm(ht.ModeFamily(prob, F), spec, progress=False)
+        t, rep = timed(forced)
     fam = ht.ModeFamily(prob, F)
     g_ends = [float(np.atleast_1d(fam.g(x))[0]) for x in (lo, hi)]
     out = {"followers": n, "lambda_min": float(lo), "lambda_max": float(hi), "seconds": t,
@@ -412,7 +423,9 @@ def case_interior(n, dense_check):
         out.update({"dense": float(norms[k]), "dense_lam": float(ev[k]),
                     "dense_interior": bool(ev[0] < ev[k] < ev[-1]),
                     "hump_over_ends": float(norms[k] / max(norms[0], norms[-1])),
-                    "rel_error": abs(rep.lower - norms[k]) / norms[k] if rep.exact else None})
+                    "rel_error": abs(rep.lower - norms[k]) / norms[k] if rep.exact else None,
+                    "contains": bool(rep.lower <= norms[k] * (1 + 1e-9)
+                                     and norms[k] <= rep.upper * (1 + 1e-9))})
     return out
 
 
@@ -596,8 +609,9 @@ def bench_issue10(q):
         r = run_case("exact", 180, graph=graph, n=500 if q else 3000, seed=seed)
         res["exact"].append(r)
         print(f"  exactness {graph}: {json.dumps(r)[:400]}", flush=True)
-    for n, dense in ((500, True),) if q else ((2000, True), (10_000, False)):
-        r = run_case("interior", 180, n=n, dense_check=dense)
+    for n, dense, route in (((500, True, None),) if q else
+                            ((2000, True, None), (10_000, False, None), (2000, True, "matvec"))):
+        r = run_case("interior", 180, n=n, dense_check=dense, route=route)
         res["interior"].append(r)
         print(f"  interior {n}: {json.dumps(r)[:400]}", flush=True)
     for n in (500,) if q else (5000, 10000):
@@ -778,13 +792,17 @@ def render_issue10(r):
             continue
         if "dense" in x:
             chk = (f"dense argmax λ {x['dense_lam']:.6f} (interior: {x['dense_interior']}), "
-                   f"peak/ends {x['hump_over_ends']:.3f}, relative error "
-                   + ("—" if x["rel_error"] is None else f"{x['rel_error']:.1e}"))
+                   f"peak/ends {x['hump_over_ends']:.3f}, "
+                   + (f"relative error {x['rel_error']:.1e}" if x["rel_error"] is not None
+                      else "bracket contains it: "
+                      + ("yes" if x.get("contains") else "**no**")))
         else:
             chk = "not run (dense spectrum of this size skipped)"
         out.append(f"| {x['followers']:,} | [{x['lambda_min']:.6f}, {x['lambda_max']:.6f}] | "
                    f"{x['report_lam']:.6f} | {'yes' if x['interior'] else 'no'} | "
-                   f"{x['g_ends'][0]:.4f}, {x['g_ends'][1]:.4f} | {x['report_lower']:.6f} | "
+                   f"{x['g_ends'][0]:.4f}, {x['g_ends'][1]:.4f} | "
+                   + (f"{x['report_lower']:.6f}" if x["report_kind"] == "exact" else
+                      f"[{x['report_lower']:.6f}, {x['report_upper']:.6g}]") + " | "
                    f"{x['report_kind']} ({_route(x['report_method'])}) | {chk} | "
                    f"{x['seconds']:.2f} s |")
     out += ["", "### 10d. No regression on the banded rings of §2", "",

@@ -27,6 +27,35 @@ _NCV_FACTOR = 2            # ARPACK subspace: ncv = factor * k + 1
 _EXTREME_TRIES = ((1e-12, 12), (1e-4, 80))
 
 
+#: products with D̆ + I that refine the Perron vector for the λ_max enclosure
+PERRON_STEPS = 3
+
+
+def _rayleigh_lower(mat, y, row):
+    """A rigorous lower bound on λ_max of the symmetric `mat` with nonnegative
+    entries: ``λ_max >= yᵀ A y / yᵀ y`` for every y ≠ 0, evaluated with its
+    rounding bounded.
+
+    ``A y`` is computed with ``|fl(Ay) - Ay| <= γ_{row} |A| |y|`` (``|A| = A``
+    here); the products ``y_i (Ay)_i`` and ``y_i²`` each carry a relative
+    error of eps, and both sums are correctly rounded (:func:`math.fsum`).
+    """
+    import math
+
+    y = np.asarray(y, float)
+    Ay = mat @ y
+    g = (row + 2) * _EPS / (1.0 - (row + 2) * _EPS)
+    prod = y * Ay
+    num = math.fsum(prod)
+    err = (g * math.fsum(np.abs(y) * np.abs(Ay)) * (1.0 + g) + _EPS * math.fsum(np.abs(prod))
+           + _EPS * abs(num))
+    den = math.fsum(y * y) * (1.0 + 2.0 * _EPS)
+    low = num - err
+    if not (den > 0 and np.isfinite(low)):
+        return -np.inf
+    return low / den * (1.0 - 2.0 * _EPS) if low > 0 else low / den * (1.0 + 2.0 * _EPS)
+
+
 class _DenseBlocks:
     """All small components together: their eigenvalues, computed once."""
 
@@ -345,26 +374,38 @@ class _SparseBlock:
         theta, V, R, slack = _rayleigh_ritz(self.D, X, self.norm_d)
         t_max, r_max = float(theta[0]), _kahan(R, [0], slack)
         hi, how_hi, rig = g_hi, "Gershgorin", True
+        t_low = -np.inf
+        how_lo = "residual bound"
         if self.nonneg:
             # positive vectors near the Perron vector: the Ritz vector itself
-            # (tight, when it is positive) and shifted copies (always positive);
-            # every one gives a valid bound, the smallest is kept
+            # (tight, when it is positive), shifted copies (always positive)
+            # and PERRON_STEPS products with D̆ + I >= 0, which damp the error
+            # components that spread the ratios (D̆y)_i / y_i (on an
+            # Erdős–Rényi graph of 10^6 followers: 3.7e-14 -> 2.4e-14 above
+            # the Ritz value); every one gives a valid bound, the best is kept
             x = np.abs(V[:, 0])
-            cw, t_low = np.inf, -np.inf
-            for shift in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):
-                y = x + shift * np.max(x)
-                if not np.all(y > 0):
-                    continue
-                ratio = (self.D @ y) / y
-                cw = min(cw, float(np.max(ratio)) * (1.0 + 8.0 * _EPS) + 8 * _EPS)
-                t_low = max(t_low, float(np.min(ratio)) * (1.0 - 8.0 * _EPS))
+            candidates = [x]
+            for _ in range(PERRON_STEPS):
+                x = self.D @ x + x
+                x = x / np.max(x)
+                candidates.append(x)
+            cw = np.inf
+            for x in candidates:
+                for shift in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):
+                    y = x + shift * np.max(x)
+                    if not np.all(y > 0):
+                        continue
+                    ratio = (self.D @ y) / y
+                    cw = min(cw, float(np.max(ratio)) * (1.0 + 8.0 * _EPS) + 8 * _EPS)
+                    t_low = max(t_low, float(np.min(ratio)) * (1.0 - 8.0 * _EPS))
             if cw < hi:
                 hi, how_hi = cw, "Collatz-Wielandt ρ(D̆) <= max (D̆y)_i / y_i"
-        else:
-            t_low = -np.inf
+            rq = max(_rayleigh_lower(self.D, c, self._row) for c in candidates)
+            if rq > t_low:
+                t_low, how_lo = rq, "Rayleigh quotient (rounding bounded)"
         lo = max(t_max - r_max, t_low)
         lam_max = Enclosure(lo, max(hi, lo), t_max,
-                            f"Lanczos on D̆; residual bound below; {how_hi} above", rig)
+                            f"Lanczos on D̆; {how_lo} below; {how_hi} above", rig)
         gap = Enclosure(1.0 - lam_max.hi, 1.0 - lam_max.lo, 1.0 - t_max,
                         lam_max.how, rig)
         # bottom end: Lanczos, residual bound from above; ρ(|M|) / Gershgorin below

@@ -25,7 +25,20 @@ The result is **exact** when every window's eigenvalues are proven complete
 (the dense route, or inertia counts) and located well enough that the
 validated variation of g over their error bounds is at most
 :data:`EXACT_RTOL` relative: then no eigenvalue of a non-excluded interval was
-missed and the norm is ``max g`` over the eigenvalues found.
+missed and the norm is ``max g`` over the eigenvalues found.  Without counts
+(matvec route), an interval whose validated supremum is within
+:data:`EXACT_RTOL` of the value proven at an eigenvalue is settled the same
+way: whatever eigenvalues it holds move the norm by at most that.  This is
+what makes the norm exact when g peaks at λ_max, where the intervals just
+below it can never be emptied; they are refined until it holds (about 30
+intervals per decade of distance to λ_max with the paper's leader: the
+bound's rate ``a b`` is about 20 times the slope of g there, because a pole
+moving along the circle changes G(e^{jω}) far more than its peak).
+
+Each interval's variation bound uses the gains (:meth:`ModeFamily.variation_gains
+<hinf_tracking.family.ModeFamily.variation_gains>`, three norms) of the
+nearest ancestor that has them while their distance δ keeps ``δ d <``
+:data:`INHERIT_DD`; only g at its centre is new.
 Otherwise (the matvec route of huge expander-like graphs) it is a certified
 **bracket** ``[lower, upper]``: ``lower`` is g at an actual eigenvalue (a
 Ritz value, less the validated variation over its residual bound), and
@@ -51,6 +64,7 @@ __all__ = ["network_norm", "NetworkNorm", "InexactNormError", "spectrum_route",
 
 _LEAF = 16          # intervals with at most this many eigenvalues become windows
 _SAFETY = 1e-9      # relative allowance in every comparison with `best`
+_EPS = float(np.finfo(float).eps)
 
 
 class InexactNormError(NormComputationError):
@@ -152,7 +166,7 @@ class _KnownSpectrum:
     def count(self, a, b):
         return int(np.searchsorted(self.ev, b, "right") - np.searchsorted(self.ev, a, "left"))
 
-    def window(self, a, b):
+    def window(self, a, b, max_count=None):
         lo, hi = np.searchsorted(self.ev, a, "left"), np.searchsorted(self.ev, b, "right")
         vals = self.ev[lo:hi]
         return vals, np.zeros(vals.size), True
@@ -177,8 +191,17 @@ class _OracleSpectrum:
         # completeness is provable by counts
         self.pad_top = 0.5 * gap.lo
         self.pad_low = 0.5 * max(lo.width, 1e-9 * max(1.0, abs(lo.value)))
-        err_hi = max(gap.hi - gap.value, gap.value - gap.lo)
         err_lo = max(lo.hi - lo.value, lo.value - lo.lo)
+        # λ_max is taken at the middle of its enclosure, with half its width as
+        # the error (the Ritz value can sit near one end: on the matvec route
+        # the residual bound below is much tighter than Collatz-Wielandt above)
+        bottom = max(float(hi.lo), 1.0 - float(gap.hi))
+        if bottom <= self.hi:
+            mid = 0.5 * (bottom + self.hi)
+            err_mid = max(self.hi - mid, mid - bottom) + _EPS
+            if err_mid < max(gap.hi - gap.value, gap.value - gap.lo):
+                return self.lo, self.hi, float(lo.value), mid, float(err_lo), err_mid
+        err_hi = max(gap.hi - gap.value, gap.value - gap.lo)
         return self.lo, self.hi, float(lo.value), float(lam_max), float(err_lo), float(err_hi)
 
     def _inertia(self, x):
@@ -194,10 +217,11 @@ class _OracleSpectrum:
         at_b = self._inertia(b)
         return int(at_b.negative + at_b.zero - self._inertia(a).negative)
 
-    def window(self, a, b):
+    def window(self, a, b, max_count=None):
         a = a - self.pad_low if a <= self.lo else a
         b = b + self.pad_top if b >= self.hi else b
-        w = self.spec.eigenvalues_in(a, b)
+        w = self.spec.eigenvalues_in(a, b) if max_count is None else \
+            self.spec.eigenvalues_in(a, b, max_count=max_count)
         values, errors = np.asarray(w.values, float), np.asarray(w.errors, float)
         if w.complete:
             errors = _quadratic_errors(values, errors, a, b)
@@ -265,6 +289,21 @@ def _variation_from(family, c, v, e):
     return float(e * a_v * b_v * allow / (1.0 - e * d_v * allow))
 
 
+#: without counts, an interval whose g(c) exceeds the lower end by Δ is
+#: settled once its variation bound is a quarter of this share of Δ (splitting
+#: it further cannot narrow the bracket below Δ unless eigenvalues are found)
+BRACKET_SHARE = 0.1
+
+#: without counts, at most this many windows are searched by Lanczos (each is
+#: a filtered Lanczos run over D̆; they can only raise the lower end), each
+#: for at most MATVEC_WINDOW_COUNT eigenvalues (memory: that many vectors)
+MATVEC_WINDOWS_MAX = 16
+MATVEC_WINDOW_COUNT = 64
+
+#: without counts, an interval whose centre has an unstable mode is split
+#: until it is this fraction of the enclosure, then left in the bracket (inf)
+INF_SETTLE = 1e-4
+
 #: a child interval keeps its parent's variation gains while their distance
 #: ``δ`` satisfies ``δ d < INHERIT_DD`` (then the inherited bound is within
 #: about ``3 δ d`` of what the child's own gains would give)
@@ -282,6 +321,46 @@ def _inherited_bound(family, source, c, r):
     if not abs(c - source) * d < INHERIT_DD:
         return float("inf"), c
     return _variation_from(family, source, c, r), source
+
+
+def _search_windows(intervals, lower):
+    """The windows searched for eigenvalues on a route without counts, from
+    the settled intervals ``(a, b, sup, g(c))`` whose sup exceeds the lower end.
+
+    Each local maximum of g(c) along contiguous intervals is a hump of g;
+    the stretch around it where the sup stays at least halfway from `lower`
+    to the hump's g (and g keeps falling away from the top) becomes one
+    window: an eigenvalue there raises the lower end the most.  At most
+    :data:`MATVEC_WINDOWS_MAX` windows, highest hump first.
+    """
+    if not intervals:
+        return []
+    intervals = sorted(intervals)
+    groups, cur = [], [intervals[0]]
+    for iv in intervals[1:]:
+        if iv[0] <= cur[-1][1]:
+            cur.append(iv)
+        else:
+            groups.append(cur)
+            cur = [iv]
+    groups.append(cur)
+    out = []
+    for grp in groups:
+        gs = np.array([x[3] for x in grp])
+        sups = np.array([x[2] for x in grp])
+        m = len(grp)
+        for k in range(m):
+            if (k > 0 and gs[k - 1] >= gs[k]) or (k + 1 < m and gs[k + 1] > gs[k]):
+                continue                          # not a local maximum of g(c)
+            level = lower + 0.5 * (gs[k] - lower)
+            i = j = k
+            while i > 0 and sups[i - 1] >= level and gs[i - 1] <= gs[i]:
+                i -= 1
+            while j + 1 < m and sups[j + 1] >= level and gs[j + 1] <= gs[j]:
+                j += 1
+            out.append((gs[k], grp[i][0], grp[j][1]))
+    out.sort(key=lambda t: -t[0])
+    return [(a, b) for _, a, b in out[:MATVEC_WINDOWS_MAX]]
 
 
 def _source(problem, spectrum):
@@ -456,7 +535,7 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         if point > best:
             best, best_lam, best_f = point, lam, fp
 
-    excluded, windows, settled, within = [], [], [], []
+    excluded, windows, settled, within, to_search = [], [], [], [], []
     proven_complete = True
     # (−(sup bound of g), a, b, the point whose variation gains bound it):
     # most promising first
@@ -523,6 +602,16 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
             if count == 0:
                 excluded.append((a, b))
                 continue
+        if count is None and not np.isfinite(g_c) and (
+                b - a <= INF_SETTLE * (hi - lo)
+                or not (np.isfinite(family.g(a)) or np.isfinite(family.g(b)))):
+            # no counts, and the mode at c is not stable: nothing can prove this
+            # interval free of eigenvalues, so it keeps the upper end at inf;
+            # it is split only while one of its ends has a stable mode, so
+            # that its stable parts are searched
+            proven_complete = False
+            settled.append((a, b, np.inf))
+            continue
         if (count is not None and count <= _LEAF) or b - a <= 1e-14 * max(1.0, abs(c)):
             vals, errs, complete = src.window(a, b)
             windows.append((a, b, int(vals.size), bool(complete)))
@@ -531,23 +620,29 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
                 proven_complete = False
                 settled.append((a, b, sup))
             continue
-        if count is None and np.isfinite(var) and var <= 0.25 * rtol * g_c and (
+        if count is None and np.isfinite(var) and var <= 0.25 * max(
+                rtol * g_c, BRACKET_SHARE * (g_c - best_low)) and (
                 g_c > best_low * (1 + EXACT_RTOL) or var <= 0.25 * EXACT_RTOL * g_c):
-            # no counts (matvec) and splitting cannot sharpen the bound further:
-            # keep it in the bracket, after looking for eigenvalues where g
-            # exceeds what is known
+            # no counts (matvec) and splitting cannot sharpen the bracket
+            # further (its width is at least g(c) - lower, which only an
+            # eigenvalue found here can shrink): keep it in the bracket, after
+            # looking for eigenvalues where g exceeds what is known
             proven_complete = False
-            if sup > best_low * (1 + rtol):
-                vals, errs, _ = src.window(a, b)
-                windows.append((a, b, int(vals.size), False))
-                improve(vals, errs, c)
             settled.append((a, b, sup))
+            if sup > best_low * (1 + rtol):
+                to_search.append((a, b, sup, g_c))
             continue
         key = -sup if np.isfinite(sup) else -np.inf
         heapq.heappush(heap, (key, a, c, source))
         heapq.heappush(heap, (key, c, b, source))
     if bar is not None:
         bar.close()
+    for a, b in _search_windows(to_search, best_low):
+        # no counts: Lanczos looks for eigenvalues where g exceeds what is
+        # known (it can only raise the lower end; the settled sups stand)
+        vals, errs, _ = src.window(a, b, max_count=MATVEC_WINDOW_COUNT)
+        windows.append((a, b, int(vals.size), False))
+        improve(vals, errs, None)
     # what remains unproven: intervals left on the heap, settled intervals and
     # the eigenvalues known only to within an error
     # eigenvalues found only to within an error make the value a bracket unless
@@ -579,5 +674,11 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         else:
             method += (f"; relative width above rtol={rtol:g}: eigenvalues not proven "
                        "complete or not located well enough")
+        if not np.isfinite(upper) and not src.can_count:
+            method += ("; the enclosure holds λ's whose modes are not stable and no count "
+                       "can prove them free of eigenvalues (the matvec route's bound for "
+                       "λ_min is loose unless the follower graph is bipartite)")
+        if len(windows) >= MATVEC_WINDOWS_MAX and not src.can_count:
+            method += f"; {MATVEC_WINDOWS_MAX} Lanczos windows searched (the limit)"
         result = dataclasses.replace(result, method=method)
     return result

@@ -88,6 +88,63 @@ def test_matvec_route_gives_a_certified_bracket_containing_the_dense_value():
             res.value
 
 
+def test_matvec_route_is_exact_when_g_peaks_at_lambda_max():
+    # the paper's leader: g rises to λ_max.  Without counts the intervals just
+    # below λ_max can never be emptied; they are settled once their validated
+    # sup is within EXACT_RTOL of g at λ_max (which had left a 1.5e-7 bracket)
+    prob = paper_leader(erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1))
+    ref, lam = dense_reference(prob, F_PAPER)
+    assert lam == pytest.approx(np.max(prob.eigenvalues), abs=1e-12)
+    res, spec = oracle_norm(prob, F_PAPER, route="matvec")
+    assert spec.route == "matvec" and not spec.is_affordable
+    assert res.exact and res.value == pytest.approx(ref, rel=1e-9)
+    assert res.windows == ()                  # no Lanczos window was needed
+
+
+def _interior_problem(n):
+    # every follower pinned: the spectrum stays away from 1; F is scaled so that
+    # the hump of g falls inside the spectrum
+    adj = erdos_renyi_adjacency(n, 3.0, 1.0, pin_weight=2.0, seed=5)
+    prob = ht.TrackingProblem(A_INTERIOR, 2, 0.5 * np.eye(2), np.eye(2), adj, np.eye(2),
+                              np.eye(4), h=0.2)
+    lo, hi = prob.lambda_extremes
+    return prob, F_INTERIOR * 0.95 / (1 - lo)
+
+
+def test_matvec_interior_maximum_is_an_honest_bracket():
+    # without counts an interior hump cannot be proven free of other
+    # eigenvalues, and the matvec bound for λ_min (non-bipartite graph) leaves
+    # λ's with unstable modes in the enclosure: a bracket with upper = inf,
+    # whose lower end the window search raises to an interior eigenvalue
+    from hinf_tracking.spectral_norm import MATVEC_WINDOWS_MAX
+
+    prob, F = _interior_problem(2000)
+    norms, _ = ht.ModeFamily(prob, F).norms()
+    ref = float(np.max(norms))
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=100,
+                         route="matvec", progress=False)
+    res = network_norm(ht.ModeFamily(prob, F), spec)
+    assert res.kind == "bracket" and not res.exact
+    assert res.lower <= ref * (1 + 1e-9) and ref <= res.upper
+    assert res.lower > max(norms[0], norms[-1])     # an interior eigenvalue was found
+    assert 0 < len(res.windows) <= MATVEC_WINDOWS_MAX
+    assert "not stable" in res.method
+    with pytest.raises(InexactNormError, match="bracket"):
+        res.value
+
+
+def test_search_windows_one_per_hump_highest_first():
+    from hinf_tracking.spectral_norm import _search_windows
+
+    g = [1.0, 2.0, 5.0, 4.5, 1.0, 3.0, 8.0, 7.0, 3.0]
+    ivs = [(k, k + 1, gk * 1.01, gk) for k, gk in enumerate(g)]
+    # the hump at 8 (sup >= 4.25 around it), then the one at 5 (sup >= 2.75)
+    assert _search_windows(ivs, lower=0.5) == [(6, 8), (2, 4)]
+    # separate (non-contiguous) intervals are separate humps
+    assert _search_windows([(0, 1, 2.0, 2.0), (5, 6, 3.0, 3.0)], 1.0) == [(5, 6), (0, 1)]
+    assert _search_windows([], 1.0) == []
+
+
 def test_interior_maximum_needs_interior_eigenvalues():
     # every follower pinned: the spectrum stays away from 1; scale F so that
     # the hump of g falls inside the spectrum

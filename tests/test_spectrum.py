@@ -32,7 +32,11 @@ def _gap_points(ev, idx):
 def _check_extremes(spec, ev):
     lo, hi = spec.extremes()
     assert isinstance(lo, Enclosure) and lo.rigorous and hi.rigorous
-    assert lo.lo <= ev[0] <= lo.hi and hi.lo <= ev[-1] <= hi.hi
+    # the dense reference is itself exact only to LAPACK's backward error
+    # (n eps ‖D̆‖, as the module takes it): the rigorous Rayleigh-quotient
+    # bound was measured 4e-15 above eigvalsh's λ_max on 600 followers
+    tol = ev.size * np.finfo(float).eps * max(abs(ev[0]), abs(ev[-1]))
+    assert lo.lo - tol <= ev[0] <= lo.hi + tol and hi.lo - tol <= ev[-1] <= hi.hi + tol
     assert abs(hi.value - ev[-1]) < 1e-10
     assert abs(lo.value - ev[0]) < 1e-10
     return lo, hi
@@ -286,3 +290,26 @@ def test_progress_bars_run(capsys):
     spec = BreveSpectrum(D, topology.kappa0(adj) + H, progress=True, dense_max=100)
     spec.extremes()
     assert "Lanczos" in capsys.readouterr().err
+
+
+def test_rayleigh_quotient_lower_bound_holds_in_exact_arithmetic():
+    # the bound used for λ_max on the matvec route, against the Rayleigh
+    # quotient of the same vector computed exactly (fractions)
+    from fractions import Fraction
+
+    from hinf_tracking._blocks import _rayleigh_lower
+
+    adj = graphs.erdos_renyi_adjacency(300, seed=3)
+    D = sp.csr_matrix(topology.d_breve(topology.as_adjacency(adj), H))
+    assert D.min() >= 0
+    y = np.abs(np.linalg.eigh(D.toarray())[1][:, -1]) + 1e-3
+    row = int(np.max(np.diff(D.indptr)))
+    bound = _rayleigh_lower(D, y, row)
+    coo = D.tocoo()
+    yf = [Fraction(float(v)) for v in y]
+    Dy = [Fraction(0)] * y.size
+    for i, j, v in zip(coo.row, coo.col, coo.data):
+        Dy[i] += Fraction(float(v)) * yf[j]
+    rq = sum(a * b for a, b in zip(yf, Dy)) / sum(a * a for a in yf)
+    assert Fraction(bound) <= rq
+    assert float(rq) - bound < 1e-14            # and it is tight
