@@ -165,13 +165,13 @@ def test_interior_maximum_needs_interior_eigenvalues():
     assert any(w[0] <= ev[k] <= w[1] for w in res.windows)
 
 
-# The grid's worst mode has 1 - ρ ≈ 1.3e-6: there AB13DD itself is consistent
+# The grid's worst mode has 1 - ρ ≈ 1.3e-6: there AB13DD alone is consistent
 # only to about 1e-4 (measured: 23.3753, 23.3768 and 23.3787 for tol = 0, 1e-12
-# and 1e-10 on the same matrix, and a frequency sweep reaches 23.3784), so the
-# two routes, which evaluate g at eigenvalues equal to 1e-14, agree to that.
+# and 1e-10 on the same matrix); with the peak polish both routes give
+# 23.37877580 and agree to 1.3e-10 (their λ's differ by 6e-15).
 @pytest.mark.parametrize("adj, rtol", [
     (ring_adjacency(3000, n_pins=3), 1e-9),                  # repeated pairs
-    (grid_adjacency(50, 60, n_pins=1), 2e-4),                # a grid
+    (grid_adjacency(50, 60, n_pins=1), 1e-9),                # a grid
     (sp.csr_matrix(np.pad(np.ones((2400, 1)), ((1, 0), (0, 2400)))), 1e-9),   # star: one λ
 ])
 def test_repeated_eigenvalues(adj, rtol):
