@@ -51,9 +51,9 @@ def _rayleigh_lower(mat, y, row):
            + _EPS * abs(num))
     den = math.fsum(y * y) * (1.0 + 2.0 * _EPS)
     low = num - err
-    if not (den > 0 and np.isfinite(low)):
-        return -np.inf
-    return low / den * (1.0 - 2.0 * _EPS) if low > 0 else low / den * (1.0 + 2.0 * _EPS)
+    if not (den > 0 and np.isfinite(low) and low > 0):
+        return -np.inf          # (only positive bounds are needed: λ_max near 1)
+    return low / den * (1.0 - 2.0 * _EPS)
 
 
 class _DenseBlocks:
@@ -390,20 +390,27 @@ class _SparseBlock:
                 x = x / np.max(x)
                 candidates.append(x)
             cw = np.inf
+            # (D̆y)_i is computed with a relative error at most γ_row (D̆ >= 0,
+            # y > 0), the division adds eps: the ratios are widened by both
+            row = int(np.max(np.diff(self.D.indptr)))
+            gam = (row + 2) * _EPS / (1.0 - (row + 2) * _EPS)
+            up, down = (1.0 + gam) * (1.0 + 4.0 * _EPS), (1.0 - gam) * (1.0 - 4.0 * _EPS)
             for x in candidates:
                 for shift in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):
                     y = x + shift * np.max(x)
                     if not np.all(y > 0):
                         continue
                     ratio = (self.D @ y) / y
-                    cw = min(cw, float(np.max(ratio)) * (1.0 + 8.0 * _EPS) + 8 * _EPS)
-                    t_low = max(t_low, float(np.min(ratio)) * (1.0 - 8.0 * _EPS))
+                    cw = min(cw, float(np.max(ratio)) * up / (1.0 - gam) + 8 * _EPS)
+                    t_low = max(t_low, float(np.min(ratio)) * down / (1.0 + gam))
             if cw < hi:
                 hi, how_hi = cw, "Collatz-Wielandt ρ(D̆) <= max (D̆y)_i / y_i"
-            rq = max(_rayleigh_lower(self.D, c, self._row) for c in candidates)
+            rq = max(_rayleigh_lower(self.D, c, row) for c in candidates)
             if rq > t_low:
                 t_low, how_lo = rq, "Rayleigh quotient (rounding bounded)"
         lo = max(t_max - r_max, t_low)
+        if hi < lo:         # contradictory bounds: should not happen; say so
+            rig, how_hi = False, how_hi + " (below the lower bound: not rigorous)"
         lam_max = Enclosure(lo, max(hi, lo), t_max,
                             f"Lanczos on D̆; {how_lo} below; {how_hi} above", rig)
         gap = Enclosure(1.0 - lam_max.hi, 1.0 - lam_max.lo, 1.0 - t_max,

@@ -376,6 +376,76 @@ class ModeFamily:
         self._cache[key] = out
         return out
 
+    def unstable_throughout(self, lam, r):
+        """Whether every mode with real ``|λ' - lam| <= r`` is proven not stable.
+
+        Two sufficient tests:
+
+        * a pole that no λ moves: an eigenvalue z of Â, not stable by the
+          module's rule, that is uncontrollable through F or unobservable
+          through C̃ (PBH: ``σ_min([zI - Â, F])`` or ``σ_min([zI - Â; C̃])`` at
+          rounding level) is an eigenvalue of every mode;
+        * a pole z of the mode at `lam` with ``|z| > 1``: on a circle of radius
+          s around z that stays outside the unit circle and holds no other
+          computed pole, ``σ_min(ζI - A) > r ‖F‖₂ ‖C̃‖₂`` is checked at 64
+          points, with the 1-Lipschitz continuity of σ_min in ζ covering the
+          arcs between them.  Then ``ζI - A - δFC̃`` is invertible on the circle
+          for every ``|δ| <= r``, so the number of poles inside it cannot
+          change: one stays outside the unit circle.
+
+        False means "not proven".
+        """
+        if self._fixed_unstable():
+            return True
+        A = np.asarray(self.matrix(lam))
+        n = A.shape[0]
+        eps = float(np.finfo(float).eps)
+        with small_dense(n):
+            ev = np.linalg.eigvals(A)
+            norm_e = float(r) * np.linalg.norm(self._F, 2) \
+                * np.linalg.norm(self._problem.C_tilde, 2)
+            slack = 4.0 * n * eps * max(np.linalg.norm(A, 2), 1.0)
+            for k in np.argsort(-np.abs(ev)):
+                z = ev[k]
+                if not abs(z) > 1.0:
+                    break
+                others = np.abs(np.delete(ev, k) - z)
+                s = 0.5 * min(abs(z) - 1.0, float(np.min(others)) if others.size else np.inf)
+                if not s > 0:
+                    continue
+                m = 64
+                zeta = z + s * np.exp(2j * np.pi * np.arange(m) / m)
+                smin = np.linalg.svd(zeta[:, None, None] * np.eye(n) - A,
+                                     compute_uv=False)[:, -1]
+                arc = 2.0 * np.pi * s / m
+                if np.min(smin) > norm_e + 0.5 * arc + slack:
+                    return True
+        return False
+
+    def _fixed_unstable(self):
+        """A pole of Â, not stable, that no mode moves (PBH, cached)."""
+        if "fixed_unstable" in self._cache:
+            return self._cache["fixed_unstable"]
+        prob = self._problem
+        A = np.asarray(prob.leader_A, float)
+        n = A.shape[0]
+        F, Ct = self._F, prob.C_tilde
+        ev, classes = pole_classes(A, True, self._stability_tol)
+        tol = 100.0 * n * float(np.finfo(float).eps) * max(
+            np.linalg.norm(A, 2), np.linalg.norm(F, 2), np.linalg.norm(Ct, 2), 1.0)
+        out = False
+        for z, cls in zip(ev, classes):
+            if cls == STABLE:
+                continue
+            zI = z * np.eye(n) - A
+            ctrl = np.linalg.svd(np.hstack([zI, F]), compute_uv=False)[-1]
+            obs = np.linalg.svd(np.vstack([zI, Ct]), compute_uv=False)[-1]
+            if min(ctrl, obs) <= tol:
+                out = True
+                break
+        self._cache["fixed_unstable"] = out
+        return out
+
     def variation_bound(self, c, r):
         """Bound on ``|g(λ) - g(c)|`` over ``|λ - c| <= r`` (inf when not proven).
 

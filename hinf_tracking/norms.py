@@ -294,7 +294,7 @@ POLISH_DISTANCE = 1e-3
 #: frequencies per window on each level of the polish's grid refinement
 POLISH_GRID = 33
 #: the polish refines each window's grid step down to this fraction of its width
-POLISH_XTOL = 1e-5
+POLISH_XTOL = 1e-6
 
 
 def _sigma_grid(A, B, C, D, discrete):
@@ -368,7 +368,10 @@ def _polish(A, B, C, D, discrete, gpeak, fpeak):
     best_g, best_w = gpeak, fpeak
     while True:
         grid = lo[:, None] + (hi - lo)[:, None] * t[None, :]
-        vals = sigma(grid.ravel()).reshape(grid.shape)
+        try:
+            vals = sigma(grid.ravel()).reshape(grid.shape)
+        except np.linalg.LinAlgError:       # a grid point exactly on a pole
+            break
         vals[~np.isfinite(vals)] = -np.inf
         k = np.argmax(vals, axis=1)
         top_k = int(np.argmax(vals[rows, k]))

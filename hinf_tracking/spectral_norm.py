@@ -192,11 +192,14 @@ class _OracleSpectrum:
         self.pad_top = 0.5 * gap.lo
         self.pad_low = 0.5 * max(lo.width, 1e-9 * max(1.0, abs(lo.value)))
         err_lo = max(lo.hi - lo.value, lo.value - lo.lo)
-        # λ_max is taken at the middle of its enclosure, with half its width as
-        # the error (the Ritz value can sit near one end: on the matvec route
-        # the residual bound below is much tighter than Collatz-Wielandt above)
+        # without counts λ_max is taken at the middle of its enclosure, with
+        # half its width as the error (the Ritz value can sit near one end:
+        # the Rayleigh bound below is much tighter than Collatz-Wielandt above)
         bottom = max(float(hi.lo), 1.0 - float(gap.hi))
-        if bottom <= self.hi:
+        if not self.can_count and bottom <= self.hi:
+            # (with counts the Ritz value is kept: the top window's exact
+            # eigenvalues then settle it, and a midpoint would enter `best`
+            # unchecked)
             mid = 0.5 * (bottom + self.hi)
             err_mid = max(self.hi - mid, mid - bottom) + _EPS
             if err_mid < max(gap.hi - gap.value, gap.value - gap.lo):
@@ -294,14 +297,16 @@ def _variation_from(family, c, v, e):
 #: it further cannot narrow the bracket below Δ unless eigenvalues are found)
 BRACKET_SHARE = 0.1
 
-#: without counts, at most this many windows are searched by Lanczos (each is
-#: a filtered Lanczos run over D̆; they can only raise the lower end), each
-#: for at most MATVEC_WINDOW_COUNT eigenvalues (memory: that many vectors)
+#: without counts, at most this many humps of g are searched by Lanczos
+#: windows after the interval search (each a filtered Lanczos run over D̆; they
+#: can only raise the lower end); every window without counts asks for at most
+#: MATVEC_WINDOW_COUNT eigenvalues (memory: that many vectors of length N)
 MATVEC_WINDOWS_MAX = 16
 MATVEC_WINDOW_COUNT = 64
 
-#: without counts, an interval whose centre has an unstable mode is split
-#: until it is this fraction of the enclosure, then left in the bracket (inf)
+#: without counts, an interval whose centre has an unstable mode is left in
+#: the bracket (sup inf) once its ends' modes are unstable too, or once it is
+#: this fraction of the enclosure (only the lower end can lose by this)
 INF_SETTLE = 1e-4
 
 #: a child interval keeps its parent's variation gains while their distance
@@ -352,7 +357,7 @@ def _search_windows(intervals, lower):
         for k in range(m):
             if (k > 0 and gs[k - 1] >= gs[k]) or (k + 1 < m and gs[k + 1] > gs[k]):
                 continue                          # not a local maximum of g(c)
-            level = lower + 0.5 * (gs[k] - lower)
+            level = lower + 0.5 * (gs[k] - lower) if np.isfinite(lower) else -np.inf
             i = j = k
             while i > 0 and sups[i - 1] >= level and gs[i - 1] <= gs[i]:
                 i -= 1
@@ -460,6 +465,7 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     used = {}                      # eigenvalue -> (g, fpeak)
 
     pending = []                   # (value, error, g, centre): upper bounds to settle
+    unproven_inf = []              # inexact points whose mode is unstable (not proven)
 
     gain_points = []               # sorted points whose variation gains are known
 
@@ -491,6 +497,16 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         norms, fpeaks = family.curve(values)
         for v, n_, f_ in zip(values, norms, fpeaks):
             used[float(v)] = (float(n_), float(f_))
+        norms = norms.copy()
+        for j in np.flatnonzero(~np.isfinite(norms)):
+            # an unstable mode at a point known only to within its error
+            # counts only when the modes are proven unstable on all of it;
+            # otherwise it leaves inf in the bracket (never `best`)
+            if errors[j] > 0 and not family.unstable_throughout(values[j], errors[j]):
+                norms[j] = -np.inf
+                unproven_inf.append(float(values[j]))
+        if not np.any(np.isfinite(norms) | (norms == np.inf)):
+            return -np.inf, -np.inf, np.nan, np.nan
         k = int(np.argmax(norms))
         low = -np.inf
         for j in np.argsort(-norms, kind="stable"):
@@ -613,7 +629,8 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
             settled.append((a, b, np.inf))
             continue
         if (count is not None and count <= _LEAF) or b - a <= 1e-14 * max(1.0, abs(c)):
-            vals, errs, complete = src.window(a, b)
+            vals, errs, complete = src.window(
+                a, b, max_count=None if src.can_count else MATVEC_WINDOW_COUNT)
             windows.append((a, b, int(vals.size), bool(complete)))
             improve(vals, errs, c)
             if not complete:
@@ -637,7 +654,8 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         heapq.heappush(heap, (key, c, b, source))
     if bar is not None:
         bar.close()
-    for a, b in _search_windows(to_search, best_low):
+    searched = _search_windows(to_search, best_low)
+    for a, b in searched:
         # no counts: Lanczos looks for eigenvalues where g exceeds what is
         # known (it can only raise the lower end; the settled sups stand)
         vals, errs, _ = src.window(a, b, max_count=MATVEC_WINDOW_COUNT)
@@ -647,7 +665,7 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     # the eigenvalues known only to within an error
     # eigenvalues found only to within an error make the value a bracket unless
     # that error moves g by at most EXACT_RTOL (validated variation bound)
-    highs = settle_highs()
+    highs = settle_highs() + [np.inf] * len(unproven_inf)
     resolved = not highs or max(highs) <= best * (1 + EXACT_RTOL)
     exact = best == np.inf or (proven_complete and not heap and resolved)
     if exact:
@@ -678,7 +696,8 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
             method += ("; the enclosure holds λ's whose modes are not stable and no count "
                        "can prove them free of eigenvalues (the matvec route's bound for "
                        "λ_min is loose unless the follower graph is bipartite)")
-        if len(windows) >= MATVEC_WINDOWS_MAX and not src.can_count:
-            method += f"; {MATVEC_WINDOWS_MAX} Lanczos windows searched (the limit)"
+        if len(searched) >= MATVEC_WINDOWS_MAX:
+            method += (f"; {MATVEC_WINDOWS_MAX} humps searched by Lanczos windows "
+                       "(the limit)")
         result = dataclasses.replace(result, method=method)
     return result

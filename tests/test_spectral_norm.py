@@ -101,6 +101,54 @@ def test_matvec_route_is_exact_when_g_peaks_at_lambda_max():
     assert res.windows == ()                  # no Lanczos window was needed
 
 
+@pytest.mark.parametrize("route", ["factor", "matvec"])
+def test_a_wider_but_valid_lambda_max_enclosure_never_gives_a_wrong_exact(route):
+    # widen λ_max's enclosure upwards by 1e-9 (still rigorous): with counts
+    # the result must stay exact and right (a midpoint of the enclosure once
+    # entered `best` unchecked: 4.6e-7 too high, labelled exact); without
+    # counts it must be a bracket that contains the dense value
+    import dataclasses
+
+    prob = paper_leader(erdos_renyi_adjacency(600, 6.0, 0.01, seed=4))
+    ref, _ = dense_reference(prob, F_PAPER)
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=100,
+                         route=route, progress=False)
+    lo, hi = spec.extremes()
+    gap = spec.gap()
+    hi2 = dataclasses.replace(hi, hi=hi.hi + 1e-9)
+    gap2 = dataclasses.replace(gap, lo=gap.lo - 1e-9)
+    spec.extremes = lambda: (lo, hi2)
+    spec.gap = lambda: gap2
+    res = network_norm(ht.ModeFamily(prob, F_PAPER), spec, progress=False)
+    assert res.lower <= ref * (1 + 1e-9) and ref <= res.upper * (1 + 1e-9)
+    if route == "factor":
+        assert res.exact and res.value == pytest.approx(ref, rel=1e-9)
+    else:
+        assert not res.exact
+
+
+def test_unstable_throughout_proves_instability_on_an_interval():
+    prob = paper_leader(ring_adjacency(50, n_pins=2))
+    # F = (0, 0, f) cannot move Â's Jordan pair at z = 1 (uncontrollable): every
+    # mode is on the boundary, for any λ and any radius
+    fixed = ht.ModeFamily(prob, np.array([[0.0], [0.0], [-0.5]]))
+    assert fixed.unstable_throughout(0.5, 1e-3) and fixed.unstable_throughout(0.9, 10.0)
+    # f = -3 puts a third pole at 2 for λ = 0.5 (the pair stays at 1): proven
+    # by the resolvent circle for a small radius, not for a radius that can
+    # bring it back inside
+    movable = ht.ModeFamily(prob, np.array([[1.0], [0.0], [-3.0]]))
+    assert not movable._fixed_unstable()
+    z = np.max(np.abs(np.linalg.eigvals(movable.matrix(0.5))))
+    assert z > 1.5
+    assert movable.unstable_throughout(0.5, 1e-3)
+    assert not movable.unstable_throughout(0.5, 1.0)
+    lams = np.linspace(0.5 - 1e-3, 0.5 + 1e-3, 41)
+    assert not np.any(np.isfinite(movable.curve(lams)[0]))
+    # a stable mode is never claimed
+    good = ht.ModeFamily(prob, F_PAPER)
+    assert np.isfinite(good.g(0.5)) and not good.unstable_throughout(0.5, 1e-6)
+
+
 def _interior_problem(n):
     # every follower pinned: the spectrum stays away from 1; F is scaled so that
     # the hump of g falls inside the spectrum

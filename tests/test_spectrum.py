@@ -36,7 +36,8 @@ def _check_extremes(spec, ev):
     # (n eps ‖D̆‖, as the module takes it): the rigorous Rayleigh-quotient
     # bound was measured 4e-15 above eigvalsh's λ_max on 600 followers
     tol = ev.size * np.finfo(float).eps * max(abs(ev[0]), abs(ev[-1]))
-    assert lo.lo - tol <= ev[0] <= lo.hi + tol and hi.lo - tol <= ev[-1] <= hi.hi + tol
+    # (applied where the bound is tight: the Lanczos/Rayleigh side of each end)
+    assert lo.lo <= ev[0] <= lo.hi + tol and hi.lo - tol <= ev[-1] <= hi.hi
     assert abs(hi.value - ev[-1]) < 1e-10
     assert abs(lo.value - ev[0]) < 1e-10
     return lo, hi
