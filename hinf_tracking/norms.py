@@ -289,7 +289,10 @@ def _hinfnorm_abcd(A, B, C, D, dt, tol, stability_tol, check_stability, polish):
     return float(gpeak), float(fpeak)
 
 
-#: poles closer than this to the boundary get AB13DD's peak polished
+#: poles closer than this to the boundary get AB13DD's peak polished (measured
+#: on the paper's leader and printed F: AB13DD's peak was up to 3.1e-3 below
+#: σ_max's local maximum for 1 - ρ in [1e-5, 3e-5] and up to 4.3e-6 in
+#: [1e-4, 1e-3]; beyond 1e-3 at most 4.4e-9, within the 1e-8 allowed for it)
 POLISH_DISTANCE = 1e-3
 #: frequencies per window on each level of the polish's grid refinement
 POLISH_GRID = 33
