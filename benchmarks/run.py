@@ -429,6 +429,32 @@ def case_interior(n, dense_check, route=None):
     return out
 
 
+def case_simulate(graph, n, steps, seed=1):
+    """simulate(store="summary") on a random graph of n followers for `steps` steps:
+    time and peak memory (issue 10, item 4: O(N) memory at 10^6 followers)."""
+    adj = _graph(graph, n, seed)
+    prob = problem_on(adj)
+    rng = np.random.default_rng(seed)
+    w0 = rng.standard_normal(n)
+
+    def disturbance(k):
+        return w0 * np.cos(0.1 * k)
+
+    def run():
+        return ht.simulate(prob, F_PAPER, steps, np.ones(3), store="summary",
+                           disturbance=disturbance, progress=False)
+    t, sim = timed(run)
+    tracemalloc.start()
+    run()
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    per_state = n * prob.order * 8                    # one (N-1, n m0) float64 array
+    return {"graph": graph, "followers": n, "steps": steps, "seconds": t,
+            "ms_per_step": 1e3 * t / steps, "peak_traced_mib": peak / 2**20,
+            "peak_over_state": peak / per_state, "nnz_d": int(prob.D_breve.nnz),
+            "maxrss_mib": _maxrss_mib(), "final_error": float(sim.tracking_error[-1])}
+
+
 def case_ring(n):
     """The banded ring of section 2, timed as there, through the default route now."""
     out = {"followers": n}
@@ -555,6 +581,7 @@ def case_issue11(graph, order, method, budget):
 
 
 CASES = {"scale": case_scale, "exact": case_exact, "interior": case_interior,
+         "simulate": case_simulate,
          "ring": case_ring, "issue11": case_issue11}
 
 
@@ -614,6 +641,11 @@ def bench_issue10(q):
         r = run_case("interior", 180, n=n, dense_check=dense, route=route)
         res["interior"].append(r)
         print(f"  interior {n}: {json.dumps(r)[:400]}", flush=True)
+    res["simulate"] = []
+    for n, steps in ((2000, 20),) if q else ((100_000, 100), (1_000_000, 100)):
+        r = run_case("simulate", 600, graph="er", n=n, steps=steps)
+        res["simulate"].append(r)
+        print(f"  simulate {n}: {json.dumps(r)[:300]}", flush=True)
     for n in (500,) if q else (5000, 10000):
         r = run_case("ring", 120, n=n)
         res["ring"].append(r)
@@ -805,6 +837,20 @@ def render_issue10(r):
                       f"[{x['report_lower']:.6f}, {x['report_upper']:.6g}]") + " | "
                    f"{x['report_kind']} ({_route(x['report_method'])}) | {chk} | "
                    f"{x['seconds']:.2f} s |")
+    if r["issue10"].get("simulate"):
+        out += ["", "### 10e. `simulate(..., store=\"summary\")` at scale (ER, paper's leader and F)",
+                "", "| followers | steps | time | per step | peak tracemalloc | peak / one state "
+                "array | ru_maxrss | E(end) |", "| ---: | ---: | ---: | ---: | ---: | ---: | ---: "
+                "| ---: |"]
+        for x in r["issue10"]["simulate"]:
+            if x.get("timeout") or "error" in x:
+                out.append(f"| {x['n']:,} | {x['steps']} | "
+                           f"{'timeout' if x.get('timeout') else x['error']} | | | | | |")
+                continue
+            out.append(f"| {x['followers']:,} | {x['steps']} | {_secs(x['seconds'])} | "
+                       f"{x['ms_per_step']:.1f} ms | {x['peak_traced_mib']:.0f} MiB | "
+                       f"{x['peak_over_state']:.1f}x | {x['maxrss_mib']:.0f} MiB | "
+                       f"{x['final_error']:.4g} |")
     out += ["", "### 10d. No regression on the banded rings of §2", "",
             "| followers | before (§2 total, `hinfnorm(\"modes\")`) | now `hinfnorm()` "
             "(auto → spectral) | now `hinfnorm(\"modes\")` | ratio now auto / now modes | "
