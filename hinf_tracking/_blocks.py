@@ -12,7 +12,7 @@ only).  Private module; the arguments are in the docstring of
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from ._lanczos import (_EPS, _SEED, _Bar, _gershgorin, _inf_norm, _kahan, _m_matrix,
+from ._lanczos import (_EPS, _SEED, _Bar, _gamma, _gershgorin, _inf_norm, _kahan, _m_matrix,
                        _operator, _rayleigh_ritz, _start_vector)
 from ._ldl import _Ldl
 from ._spectrum_types import BlockInfo, Enclosure
@@ -44,7 +44,7 @@ def _rayleigh_lower(mat, y, row):
 
     y = np.asarray(y, float)
     Ay = mat @ y
-    g = (row + 2) * _EPS / (1.0 - (row + 2) * _EPS)
+    g = _gamma(row + 2)
     prod = y * Ay
     num = math.fsum(prod)
     err = (g * math.fsum(np.abs(y) * np.abs(Ay)) * (1.0 + g) + _EPS * math.fsum(np.abs(prod))
@@ -158,7 +158,7 @@ class _SparseBlock:
         # length of row i of L), so row i of |E| sums to at most
         # Σ_j γ_{k_j+2} (|L||D||Lᵀ|)_ij, and also to γ_{k_i+2} (|L||D||Lᵀ| 1)_i
         k = np.bincount(absL.indices, minlength=self.size).astype(float) + 2.0
-        gam = k * _EPS / (1.0 - k * _EPS)
+        gam = _gamma(k)
         absD = np.abs(d)
         by_col = absL @ (absD * (absL.T @ gam))
         by_row = gam * (absL @ (absD * (absL.T @ np.ones(self.size))))
@@ -293,7 +293,7 @@ class _SparseBlock:
             return None
         x = np.abs(np.asarray(x, float).ravel())
         absM = abs(self.M)
-        g = (self._row + 2) * _EPS / (1.0 - (self._row + 2) * _EPS)
+        g = _gamma(self._row + 2)
         lo, hi = -np.inf, np.inf
         for shift in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):
             y = x + shift * np.max(x)
@@ -393,7 +393,7 @@ class _SparseBlock:
             # (D̆y)_i is computed with a relative error at most γ_row (D̆ >= 0,
             # y > 0), the division adds eps: the ratios are widened by both
             row = int(np.max(np.diff(self.D.indptr)))
-            gam = (row + 2) * _EPS / (1.0 - (row + 2) * _EPS)
+            gam = _gamma(row + 2)
             up, down = (1.0 + gam) * (1.0 + 4.0 * _EPS), (1.0 - gam) * (1.0 - 4.0 * _EPS)
             for x in candidates:
                 for shift in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):

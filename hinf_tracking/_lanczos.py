@@ -55,6 +55,12 @@ class _Bar:
         self.close()
 
 
+def _gamma(k):
+    """Higham's ``γ_k = k eps / (1 - k eps)``: the relative error bound of a
+    sum or inner product of k terms (*Accuracy and Stability*, §3.1)."""
+    return k * _EPS / (1.0 - k * _EPS)
+
+
 def _operator(mat, bar):
     """A LinearOperator for ``mat`` that ticks `bar` on every product."""
     def mv(x):
