@@ -124,7 +124,7 @@ class ModeFamily:
     polish : bool, optional
         Refine AB13DD's peak on lightly damped modes (default; see
         :data:`hinf_tracking.norms.POLISH_DISTANCE`).  False gives AB13DD's
-        raw value, up to ~1e-3 low there and ~10x cheaper: for optimisation
+        raw value, up to ~3e-3 low there and ~4x cheaper: for optimisation
         loops whose result is re-evaluated with ``polish=True``.
 
     Attributes

@@ -407,7 +407,7 @@ def _tune_one(problem, F0, maxiter, tol, polish, radius_max, deadline):
     """One local tuning run from F0 (see :func:`tune`)."""
     t0 = time.perf_counter()
     exact = ModeFamily(problem, F0, tol=tol)
-    # the search evaluates AB13DD's raw peak (no near-boundary polish: ~10x
+    # the search evaluates AB13DD's raw peak (no near-boundary polish: ~4x
     # cheaper on lightly damped modes); the result is re-evaluated exactly
     family = ModeFamily(problem, F0, tol=tol, polish=False)
     large = spectrum_route(problem) is not None
