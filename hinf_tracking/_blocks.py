@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from ._lanczos import (_EPS, _SEED, _Bar, _gamma, _gershgorin, _inf_norm, _kahan, _m_matrix,
-                       _operator, _rayleigh_ritz, _start_vector)
+                       _operator, _rayleigh_lower, _rayleigh_ritz, _start_vector)
 from ._ldl import _Ldl
 from ._spectrum_types import BlockInfo, Enclosure
 from ._threads import single_threaded_blas
@@ -29,31 +29,6 @@ _EXTREME_TRIES = ((1e-12, 12), (1e-4, 80))
 
 #: products with D̆ + I that refine the Perron vector for the λ_max enclosure
 PERRON_STEPS = 3
-
-
-def _rayleigh_lower(mat, y, row):
-    """A rigorous lower bound on λ_max of the symmetric `mat` with nonnegative
-    entries: ``λ_max >= yᵀ A y / yᵀ y`` for every y ≠ 0, evaluated with its
-    rounding bounded.
-
-    ``A y`` is computed with ``|fl(Ay) - Ay| <= γ_{row} |A| |y|`` (``|A| = A``
-    here); the products ``y_i (Ay)_i`` and ``y_i²`` each carry a relative
-    error of eps, and both sums are correctly rounded (:func:`math.fsum`).
-    """
-    import math
-
-    y = np.asarray(y, float)
-    Ay = mat @ y
-    g = _gamma(row + 2)
-    prod = y * Ay
-    num = math.fsum(prod)
-    err = (g * math.fsum(np.abs(y) * np.abs(Ay)) * (1.0 + g) + _EPS * math.fsum(np.abs(prod))
-           + _EPS * abs(num))
-    den = math.fsum(y * y) * (1.0 + 2.0 * _EPS)
-    low = num - err
-    if not (den > 0 and np.isfinite(low) and low > 0):
-        return -np.inf          # (only positive bounds are needed: λ_max near 1)
-    return low / den * (1.0 - 2.0 * _EPS)
 
 
 class _DenseBlocks:
@@ -392,17 +367,19 @@ class _SparseBlock:
             cw = np.inf
             # (D̆y)_i is computed with a relative error at most γ_row (D̆ >= 0,
             # y > 0), the division adds eps: the ratios are widened by both
+            # (the factors below carry γ once more than needed: conservative)
             row = int(np.max(np.diff(self.D.indptr)))
             gam = _gamma(row + 2)
-            up, down = (1.0 + gam) * (1.0 + 4.0 * _EPS), (1.0 - gam) * (1.0 - 4.0 * _EPS)
+            up = (1.0 + gam) * (1.0 + 4.0 * _EPS) / (1.0 - gam)
+            down = (1.0 - gam) * (1.0 - 4.0 * _EPS) / (1.0 + gam)
             for x in candidates:
                 for shift in (0.0, 1e-12, 1e-9, 1e-6, 1e-3):
                     y = x + shift * np.max(x)
                     if not np.all(y > 0):
                         continue
                     ratio = (self.D @ y) / y
-                    cw = min(cw, float(np.max(ratio)) * up / (1.0 - gam) + 8 * _EPS)
-                    t_low = max(t_low, float(np.min(ratio)) * down / (1.0 + gam))
+                    cw = min(cw, float(np.max(ratio)) * up + 8 * _EPS)
+                    t_low = max(t_low, float(np.min(ratio)) * down)
             if cw < hi:
                 hi, how_hi = cw, "Collatz-Wielandt ρ(D̆) <= max (D̆y)_i / y_i"
             rq = max(_rayleigh_lower(self.D, c, row) for c in candidates)

@@ -89,6 +89,32 @@ def _rayleigh_ritz(mat, X, norm_a):
     return theta, V, R, slack
 
 
+def _rayleigh_lower(mat, y, row):
+    """A rigorous lower bound on λ_max of the symmetric `mat` with nonnegative
+    entries: ``λ_max >= yᵀ A y / yᵀ y`` for every y ≠ 0, evaluated with its
+    rounding bounded.
+
+    ``A y`` is computed with ``|fl(Ay) - Ay| <= γ_{row} |A| |y|`` (``|A| = A``
+    here); the products ``y_i (Ay)_i`` and ``y_i²`` each carry a relative
+    error of eps, and both sums are correctly rounded (:func:`math.fsum`).
+    """
+    import math
+
+    y = np.asarray(y, float)
+    Ay = mat @ y
+    g = _gamma(row + 2)
+    prod = y * Ay
+    num = math.fsum(prod)
+    err = (g * math.fsum(np.abs(y) * np.abs(Ay)) * (1.0 + g) + _EPS * math.fsum(np.abs(prod))
+           + _EPS * abs(num))
+    den = math.fsum(y * y) * (1.0 + 2.0 * _EPS)
+    low = num - err
+    if not (den > 0 and np.isfinite(low) and low > 0):
+        return -np.inf          # (only positive bounds are needed: λ_max near 1)
+    return low / den * (1.0 - 2.0 * _EPS)
+
+
+
 def _kahan(R, cols, slack):
     if len(cols) == 0:
         return 0.0

@@ -298,7 +298,7 @@ def test_rayleigh_quotient_lower_bound_holds_in_exact_arithmetic():
     # quotient of the same vector computed exactly (fractions)
     from fractions import Fraction
 
-    from hinf_tracking._blocks import _rayleigh_lower
+    from hinf_tracking._lanczos import _rayleigh_lower
 
     adj = graphs.erdos_renyi_adjacency(300, seed=3)
     D = sp.csr_matrix(topology.d_breve(topology.as_adjacency(adj), H))
