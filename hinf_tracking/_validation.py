@@ -153,10 +153,20 @@ def is_discrete_dt(dt):
 
     ``None`` (unspecified) and ``0`` are continuous time, as in python-control's
     :func:`control.linfnorm`.
+
+    Raises ParameterError for a NaN, infinite or negative `dt` (python-control
+    accepts ``dt=nan``; reading it as continuous time would be silent).
     """
     if dt is None or dt is False:
         return False
-    return dt is True or float(dt) > 0
+    if dt is True:
+        return True
+    value = float(dt)
+    if not np.isfinite(value) or value < 0:
+        raise ParameterError(
+            f"dt must be None or 0 (continuous time), True or a positive finite "
+            f"sampling period (discrete time); got {dt!r}")
+    return value > 0
 
 
 def as_dt_value(dt):

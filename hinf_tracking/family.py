@@ -31,7 +31,8 @@ from ._validation import (as_dt_value, as_flag, as_gain, as_nonneg_float, as_pro
                           as_progress, as_scalar, as_stability_tol, as_tol, as_vector)
 from ._threads import small_dense
 from .exceptions import InputTypeError
-from .norms import STABLE, hinfnorm_abcd, pole_classes, unstable_fpeak
+from .norms import hinfnorm_abcd, unstable_fpeak
+from .stability import STABLE, pole_classes
 
 __all__ = ["ModeFamily", "unique_eigenvalues", "PROGRESS_MIN_MODES"]
 

@@ -21,7 +21,8 @@ import scipy.sparse as sp
 from ._validation import (as_gain, as_nonneg_float, as_problem, as_progress,
                           as_stability_tol, as_str_choice, as_tol, require_undirected)
 from .family import ModeFamily
-from .norms import hinfnorm_abcd
+from .norms import hinfnorm_abcd, unstable_fpeak
+from .stability import STABLE
 
 __all__ = ["NetworkClosedLoop", "Agreement"]
 
@@ -185,9 +186,22 @@ class NetworkClosedLoop:
         return self.family_at(tol).norms(progress=progress)
 
     def _direct(self, tol):
+        """AB13DD on the stacked system.
+
+        On an undirected follower graph the stacked A is unitarily similar to
+        the block-diagonal modes (``Q ⊗ I``, Q orthogonal), and pseudospectra
+        are unitarily invariant: the stability rule is applied to the modes,
+        where its certificates are sharp, and not to the 3(N-1) states at once.
+        """
         tol = as_tol(tol)
-        return hinfnorm_abcd(*self._dense_matrices(), self.problem.dt, tol,
-                             self.stability_tol)
+        matrices = self._dense_matrices()
+        if not (self.theorem1_applies and self.stability_tol is None):
+            return hinfnorm_abcd(*matrices, self.problem.dt, tol, self.stability_tol)
+        worst, ev, classes = self.family.classify(self.family.eigenvalues)
+        if np.any(worst != STABLE):
+            k = int(np.argmax(worst))
+            return float("inf"), unstable_fpeak(ev[k], classes[k], True, self.problem.dt)
+        return hinfnorm_abcd(*matrices, self.problem.dt, tol, check_stability=False)
 
     def hinfnorm(self, method="auto", tol=1e-10, progress=None):
         """H∞ norm of the network, ``‖T_ωe‖∞``.

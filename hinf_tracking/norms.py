@@ -5,33 +5,19 @@ for an unstable system without poles on the stability boundary.
 :func:`hinfnorm` returns the H∞ norm: ``inf`` whenever the realisation is not
 internally stable, and AB13DD's peak gain otherwise.
 
-The stability rule (one rule, used everywhere in the package)
--------------------------------------------------------------
+Stability
+---------
 The system is judged on the eigenvalues of its A matrix (so a hidden,
 uncontrollable or unobservable unstable mode gives ``inf``, as internal
-stability requires).  Each computed eigenvalue λ_k gets
-
-* its distance to the boundary, ``d_k = 1 - |λ_k|`` (discrete time) or
-  ``d_k = -Re λ_k`` (continuous time), positive inside;
-* its own error bound, the one LAPACK's condition estimates give (LAPACK
-  Users' Guide, §4.8): ``r_k = max(n eps ‖A‖_F κ_k, 1000 eps s_k)``, with
-  ``κ_k = ‖x_k‖ ‖y_k‖ / |y_kᴴ x_k|`` the eigenvalue's condition number (right
-  and left eigenvectors x_k, y_k) and the floor's scale ``s_k = 1`` in
-  discrete time, ``max(1, |λ_k|)`` in continuous time.
-
-Then the pole is **inside** when ``d_k > r_k``, **outside** when
-``d_k < -r_k``, and **on the boundary** otherwise: the arithmetic cannot tell
-which side it is on.  The system is stable only when every pole is inside;
-then the norm is AB13DD's finite value, however close the poles are (a
-pole at ``1 - 1e-12`` gives a norm of about ``1e12``).  A pole on the boundary
-or outside gives ``inf``.  Defective or clustered eigenvalues on the boundary
-(a Jordan block at z = 1, a double integrator) have huge κ_k, hence a large
-r_k, and give ``inf``; a rotation on the unit circle has κ_k = 1 and
-``|d_k| ~ eps``, below the floor, and gives ``inf`` too.
-
-The floor ``1000 eps ≈ 2.2e-13`` is AB13DD's own resolution: closer than that,
-the norm ``~1/d`` is not determined to three digits by double precision, and
-AB13DD itself reports an infinite peak.
+stability requires), by the package's one stability rule,
+:mod:`hinf_tracking.stability`: a pole is on the boundary only when the
+boundary comes within the *rounding-level pseudospectrum* of A, after A is
+split into its irreducible blocks and each block is balanced.  So a defective
+or repeated pole far from the boundary (1/(s+1)², a delay z⁻³, an FIR
+filter, 1/(z - 0.5)²) is stable; a pole 1e-12 inside the unit circle is
+stable and gives its finite norm of about 1e12; a Jordan block, a double
+integrator or a rotation *on* the boundary gives ``inf``; and the verdict does
+not change under a diagonal similarity.
 
 ``stability_tol`` (a number) overrides the rule with a fixed band: inside when
 ``d_k > stability_tol`` (continuous time: ``stability_tol · max(1, |λ_k|)``),
@@ -42,8 +28,9 @@ How the reference tools decide (for comparison):
 =====================================  ==========================================
 tool                                   "unstable" when
 =====================================  ==========================================
-hinf_tracking (this module)            the boundary lies within the pole's own
-                                       error bound ``r_k``, or the pole is outside
+hinf_tracking (this module)            the rounding-level pseudospectrum of the
+                                       balanced irreducible blocks meets the
+                                       boundary, or a pole is outside
 SLICOT AB13DD                          a pole within about ``1000 eps`` of the
                                        boundary (then the peak is infinite)
 ControlSystems.jl ``hinfnorm``         the exact sign of ``d_k``, with a band of
@@ -54,6 +41,22 @@ python-control ``system_norm``         ``np.isclose`` to the boundary (relative
                                        discrete time)
 hinf_tracking 0.1.0                    a fixed band ``d_k <= sqrt(eps) ≈ 1.5e-8``
 =====================================  ==========================================
+
+Input and scaling
+-----------------
+NaN or inf anywhere in A, B, C, D (or in a transfer function's
+coefficients), or a NaN/inf/negative ``dt``, raises
+:class:`~hinf_tracking.exceptions.NonFiniteError` (or ParameterError for
+``dt``) before any SLICOT call: SLICOT can loop forever on NaN.
+
+Before AB13DD the realisation is scaled by powers of two, which is exact:
+continuous-time A and B are divided by ``α ≈ max|A|`` (a change of time unit,
+``G(s) -> G(αs)``, which leaves the norm unchanged and multiplies ``fpeak`` by
+α); B, C and D are divided so that their largest entries are about 1, and the
+states are balanced by SLICOT TB01ID.  The norm is AB13DD's value times the
+product of the I/O factors, so any finite norm up to the float range comes
+back right.  A norm beyond the float range comes back as ``inf`` with a
+:class:`NormOverflowWarning` (fpeak is then the finite peak frequency).
 
 Timebase
 --------
@@ -73,128 +76,38 @@ pole strictly outside, fpeak is ``nan`` (no peak frequency exists), as in
 ControlSystems.jl.
 """
 
+import warnings
+
 import numpy as np
 import scipy.linalg as sla
 
 from ._threads import small_dense
-from ._validation import as_dt_value, as_stability_tol, as_tol, is_discrete_dt
+from ._validation import (as_dt_value, as_stability_tol, as_tol, check_finite,
+                          is_discrete_dt)
 from .exceptions import NormComputationError, NotLTIError, ParameterError, SolverNotInstalledError
+from .stability import BOUNDARY, STABLE, UNSTABLE, is_stable, pole_classes
 
 __all__ = ["hinfnorm", "is_stable", "pole_classes", "STABLE", "BOUNDARY", "UNSTABLE",
-           "RESOLUTION_FLOOR"]
-
-EPS = float(np.finfo(float).eps)
-#: the smallest distance to the boundary that the rule resolves (see the docstring)
-RESOLUTION_FLOOR = 1000.0 * EPS
-#: classes returned by :func:`pole_classes`, ordered by severity
-STABLE, BOUNDARY, UNSTABLE = 0, 1, 2
+           "NormOverflowWarning"]
 
 
-def _ab13dd():
+class NormOverflowWarning(RuntimeWarning):
+    """The H∞ norm is finite but beyond the float range; ``inf`` is returned."""
+
+
+def _slycot(name):
     try:
-        from slycot import ab13dd
+        import slycot
     except ImportError as exc:  # pragma: no cover - slycot is a hard dependency
         raise SolverNotInstalledError(
             "hinfnorm needs slycot (SLICOT AB13DD); install it with "
             "'pip install slycot'") from exc
-    return ab13dd
+    return getattr(slycot, name)
 
 
 def _check_stability_tol(stability_tol):
     """None or a finite number >= 0 (see ``_validation.as_stability_tol``)."""
     return as_stability_tol(stability_tol)
-
-
-def _condition_numbers(X):
-    """κ_k = ‖x_k‖ ‖y_k‖ / |y_kᴴ x_k| from the right eigenvectors (batched).
-
-    The rows of X⁻¹ are the left eigenvectors scaled so that ``y_kᴴ x_k = 1``,
-    so κ_k is the product of the column norm of X and the row norm of X⁻¹.
-    A numerically singular X (a defective eigenvalue) gives κ = inf.
-    """
-    cols = np.linalg.norm(X, axis=-2)
-    try:
-        Xinv = np.linalg.inv(X)
-    except np.linalg.LinAlgError:
-        flat = X.reshape((-1,) + X.shape[-2:])
-        Xinv = np.empty_like(flat)
-        for k, Xk in enumerate(flat):
-            try:
-                Xinv[k] = np.linalg.inv(Xk)
-            except np.linalg.LinAlgError:
-                Xinv[k] = np.inf
-        Xinv = Xinv.reshape(X.shape)
-    with np.errstate(invalid="ignore", over="ignore"):
-        kappa = cols * np.linalg.norm(Xinv, axis=-1)
-    return np.where(np.isfinite(kappa), kappa, np.inf)
-
-
-def pole_classes(A, discrete, stability_tol=None):
-    """Classify the eigenvalues of A (or of a stack of matrices) by the rule above.
-
-    Parameters
-    ----------
-    A : array_like, shape (..., n, n)
-        One matrix or a stack; real or complex.
-    discrete : bool
-        Unit circle (True) or imaginary axis (False).
-    stability_tol : float or None, optional
-        None: the resolved rule of the module docstring; a number: the fixed
-        band override.
-
-    Returns
-    -------
-    eigenvalues : ndarray, shape (..., n)
-    classes : ndarray of int, shape (..., n)
-        :data:`STABLE` (strictly inside beyond the error bound),
-        :data:`BOUNDARY` or :data:`UNSTABLE` (strictly outside).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from hinf_tracking.norms import pole_classes
-    >>> pole_classes(np.diag([1 - 1e-9, 0.5]), discrete=True)[1].tolist()
-    [0, 0]
-    >>> pole_classes([[1.0, 1.0], [0.0, 1.0]], discrete=True)[1].tolist()  # Jordan block
-    [1, 1]
-    """
-    tol = _check_stability_tol(stability_tol)
-    A = np.asarray(A)
-    n = A.shape[-1]
-    if n == 0:
-        empty = np.zeros(A.shape[:-1], dtype=complex)
-        return empty, np.zeros(empty.shape, dtype=int)
-    if tol is None:
-        ev, X = np.linalg.eig(A)
-    else:
-        ev = np.linalg.eigvals(A)
-    dist = 1.0 - np.abs(ev) if discrete else -ev.real
-    scale = 1.0 if discrete else np.maximum(1.0, np.abs(ev))
-    if tol is None:
-        normA = np.linalg.norm(A, axis=(-2, -1))[..., None]
-        with np.errstate(invalid="ignore", over="ignore"):
-            bound = n * EPS * normA * _condition_numbers(X)
-        bound = np.maximum(np.where(np.isnan(bound), np.inf, bound),
-                           RESOLUTION_FLOOR * scale)
-    else:
-        bound = tol * scale
-    classes = np.where(dist > bound, STABLE, np.where(dist < -bound, UNSTABLE, BOUNDARY))
-    return ev, classes
-
-
-def is_stable(A, discrete, stability_tol=None):
-    """Whether every eigenvalue of `A` is strictly inside, by the module's rule.
-
-    Examples
-    --------
-    >>> from hinf_tracking.norms import is_stable
-    >>> is_stable([[1 - 1e-10]], discrete=True), is_stable([[0.0]], discrete=False)
-    (True, False)
-    """
-    A = np.asarray(A, dtype=float if not np.iscomplexobj(A) else complex)
-    if A.size == 0:
-        return True
-    return bool(np.all(pole_classes(A, discrete, stability_tol)[1] == STABLE))
 
 
 def unstable_fpeak(ev, classes, discrete, dt):
@@ -218,7 +131,7 @@ def _sigma_max(A, B, C, D, discrete):
     return sigma
 
 
-def _peak_search(A, B, C, D, discrete, dt):
+def _peak_search(A, B, C, D, discrete):
     """σ_max at and around the poles nearest the boundary: a fallback for the
     rare stable system within AB13DD's own boundary threshold."""
     import scipy.optimize as opt
@@ -236,7 +149,7 @@ def _peak_search(A, B, C, D, discrete, dt):
             s = sigma(w)
             if s > best:
                 best, where = s, abs(w)
-    return best, (where / as_dt_value(dt) if discrete else where)
+    return best, where
 
 
 def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability=True,
@@ -247,20 +160,63 @@ def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability
     discrete time.  This is the matrix-level core of :func:`hinfnorm`; it
     skips building a StateSpace object, for loops over many small systems.
     With ``check_stability=False`` the caller vouches that A is stable by the
-    module's rule (it has classified a whole batch of eigenvalues at once)
+    package's rule (it has classified a whole batch of eigenvalues at once)
     and AB13DD is called directly.  ``polish=False`` skips the refinement of
     AB13DD's peak near the boundary (:data:`POLISH_DISTANCE`).
+
+    Raises
+    ------
+    NonFiniteError
+        NaN or inf in A, B, C or D (checked before any SLICOT call).
+    ParameterError
+        `dt` is NaN, infinite or negative.
     """
-    A = np.asarray(A, dtype=float)
-    B = np.asarray(B, dtype=float)
-    C = np.asarray(C, dtype=float)
-    D = np.asarray(D, dtype=float)
-    with small_dense(A.shape[0]):       # one BLAS thread: see hinf_tracking._threads
-        return _hinfnorm_abcd(A, B, C, D, dt, tol, stability_tol, check_stability, polish)
-
-
-def _hinfnorm_abcd(A, B, C, D, dt, tol, stability_tol, check_stability, polish):
+    arrays = []
+    for name, X in (("A", A), ("B", B), ("C", C), ("D", D)):
+        arrays.append(check_finite(np.asarray(X, dtype=float), name))
     discrete = is_discrete_dt(dt)
+    with small_dense(arrays[0].shape[0]):   # one BLAS thread: see hinf_tracking._threads
+        return _hinfnorm_abcd(*arrays, discrete, dt, tol, stability_tol, check_stability,
+                              polish)
+
+
+def _pow2(x):
+    """The power of two nearest ``x > 0`` (1 for 0): scaling by it is exact."""
+    return float(2.0 ** np.round(np.log2(x))) if x > 0 else 1.0
+
+
+def _scaled(A, B, C, D, discrete):
+    """The realisation AB13DD sees, with the norm's factor and the frequency's.
+
+    Continuous time: A, B divided by α (a change of time unit, frequencies x α).
+    Then B, C, D are scaled so that their largest entries are about 1.  All
+    factors are powers of two, so σ_max(G) is scaled exactly.
+    """
+    alpha = 1.0 if discrete else _pow2(np.max(np.abs(A)))
+    A, B = A / alpha, B / alpha
+    sb, sc = _pow2(np.max(np.abs(B))), _pow2(np.max(np.abs(C)))
+    B, C, D = B / sb, C / sc, (D / sb) / sc
+    sd = max(1.0, _pow2(np.max(np.abs(D)))) if D.size else 1.0
+    C, D = C / sd, D / sd
+    return (A, B, C, D), sb * sc * sd, alpha
+
+
+def _balanced(A, B, C):
+    """The states balanced by SLICOT TB01ID (a diagonal similarity) for AB13DD.
+
+    Only AB13DD sees the balanced realisation.  The polish and the fallback
+    search evaluate σ_max on the scaled one, which differs from the caller's
+    by powers of two only, so their values are σ_max in the caller's own
+    coordinates, to the bit.
+    """
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    try:
+        return _slycot("tb01id")(n, m, p, 0.0, A.copy(), B.copy(), C.copy(), job="A")[1:4]
+    except Exception:                   # balancing is an optimisation, never a requirement
+        return A, B, C
+
+
+def _hinfnorm_abcd(A, B, C, D, discrete, dt, tol, stability_tol, check_stability, polish):
     n = A.shape[0]
     p, m = D.shape
     if n and check_stability:
@@ -271,28 +227,47 @@ def _hinfnorm_abcd(A, B, C, D, dt, tol, stability_tol, check_stability, polish):
         return 0.0, 0.0
     if n == 0 or not np.any(B) or not np.any(C):
         return float(sla.svdvals(D)[0]), 0.0
+    (A, B, C, D), factor, alpha = _scaled(A, B, C, D, discrete)
+    gpeak, fpeak = _ab13dd(*_balanced(A, B, C), D, discrete, tol)
+    if not np.isfinite(gpeak):
+        # stable by our rule but inside AB13DD's own boundary threshold
+        gpeak, fpeak = _peak_search(A, B, C, D, discrete)
+    elif polish and np.isfinite(fpeak):
+        gpeak, fpeak = _polish(A, B, C, D, discrete, gpeak, fpeak)
+    return _unscaled(gpeak, fpeak, factor, alpha if not discrete else 1.0 / as_dt_value(dt))
+
+
+def _ab13dd(A, B, C, D, discrete, tol):
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
     jobd = "D" if np.any(D) else "Z"
     try:
-        gpeak, fpeak = _ab13dd()("D" if discrete else "C", "I", "S", jobd, n, m, p,
-                                 A, np.eye(n), B, C, D, tol)
+        gpeak, fpeak = _slycot("ab13dd")("D" if discrete else "C", "I", "S", jobd, n, m, p,
+                                         A, np.eye(n), B, C, D, tol)
     except Exception as exc:
         raise NormComputationError(
             f"SLICOT AB13DD did not converge on a stable system of order {n} "
             f"(tol={tol}): {exc}") from exc
-    if not np.isfinite(gpeak):
-        # stable by our rule but inside AB13DD's own boundary threshold
-        return _peak_search(A, B, C, D, discrete, dt)
-    if polish and np.isfinite(fpeak):
-        gpeak, fpeak = _polish(A, B, C, D, discrete, float(gpeak), float(fpeak))
-    if discrete and np.isfinite(fpeak):
-        fpeak = fpeak / as_dt_value(dt)
     return float(gpeak), float(fpeak)
 
 
+def _unscaled(gpeak, fpeak, factor, frequency_factor):
+    """The norm and fpeak in the caller's units; inf with a warning past the float range."""
+    with np.errstate(over="ignore"):
+        norm = gpeak * factor
+    if np.isinf(norm) and np.isfinite(gpeak):
+        warnings.warn(f"the H-infinity norm is finite but beyond the float range "
+                      f"({gpeak:.6g} x {factor:.6g}); returning inf",
+                      NormOverflowWarning, stacklevel=4)
+    if np.isfinite(fpeak):
+        fpeak = fpeak * frequency_factor
+    return float(norm), float(fpeak)
+
+
 #: poles closer than this to the boundary get AB13DD's peak polished (measured
-#: on the paper's leader and printed F: AB13DD's peak was up to 3.1e-3 below
-#: σ_max's local maximum for 1 - ρ in [1e-5, 3e-5] and up to 4.3e-6 in
-#: [1e-4, 1e-3]; beyond 1e-3 at most 4.4e-9, within the 1e-8 allowed for it)
+#: on the paper's leader and printed F, before AB13DD saw a balanced realisation:
+#: AB13DD's peak was up to 3.1e-3 below σ_max's local maximum for 1 - ρ in
+#: [1e-5, 3e-5] and up to 4.3e-6 in [1e-4, 1e-3]; beyond 1e-3 at most 4.4e-9,
+#: within the 1e-8 allowed for it)
 POLISH_DISTANCE = 1e-3
 #: frequencies per window on each level of the polish's grid refinement
 POLISH_GRID = 33
@@ -408,6 +383,11 @@ def _as_statespace(sys):
     if isinstance(sys, ct.StateSpace):
         return sys
     if isinstance(sys, ct.TransferFunction):
+        for i, row in enumerate(sys.num):
+            for j, num in enumerate(row):
+                check_finite(np.asarray(num, dtype=float), f"the numerator [{i}][{j}]")
+                check_finite(np.asarray(sys.den[i][j], dtype=float),
+                             f"the denominator [{i}][{j}]")
         try:
             return ct.tf2ss(sys)
         except ValueError as exc:       # improper transfer functions

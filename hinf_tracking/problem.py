@@ -261,7 +261,7 @@ class TrackingProblem:
         """Whether (C̃, Â) is detectable: PBH rank test at every eigenvalue of Â
         that is not strictly inside the unit circle by the stability rule of
         :mod:`hinf_tracking.norms`."""
-        from .norms import STABLE, pole_classes
+        from .stability import STABLE, pole_classes
 
         tol = 1e-9
         ev, classes = pole_classes(self.leader_A, True)

@@ -108,7 +108,7 @@ def test_every_route_agrees_on_a_near_boundary_gain():
     fam = ht.ModeFamily(prob, F_SMALL)
     lam = prob.eigenvalues[-1]
     radius = fam.spectral_radii([lam])[0]
-    assert 1e-9 < 1 - radius < ht.norms.RESOLUTION_FLOOR * 1e5   # closer than 1.5e-8
+    assert 1e-9 < 1 - radius < 2.2e-8                      # closer than 2.2e-8
     ref, _ = raw_ab13dd(fam.matrix(lam), prob)
     routes = {
         "hinfnorm": ht.hinfnorm(fam.system(lam))[0],

@@ -276,16 +276,22 @@ def test_poles_just_outside_give_inf(A, dt):
     assert norm == np.inf and np.isnan(f)
 
 
-def test_rule_classifies_from_the_error_bound():
-    from hinf_tracking.norms import BOUNDARY, RESOLUTION_FLOOR, STABLE, UNSTABLE, pole_classes
+def test_rule_classifies_from_the_rounding_level_pseudospectrum():
+    from hinf_tracking.stability import BOUNDARY, STABLE, UNSTABLE, pole_classes
 
-    _, cls = pole_classes(np.diag([1 - 1e-9, 1 - 0.5 * RESOLUTION_FLOOR, 1 + 1e-9]), True)
+    eps = np.finfo(float).eps
+    _, cls = pole_classes(np.diag([1 - 1e-9, 1 - eps / 2, 1 + 1e-9]), True)
     assert cls.tolist() == [STABLE, BOUNDARY, UNSTABLE]
-    # a badly conditioned (nearly defective) pair 1e-6 inside: its own error
-    # bound eps‖A‖κ exceeds 1e-6, so it is not resolved as stable
+    # a nearly defective pair 1e-6 inside with a 1e12 coupling: triangular, so
+    # diagonally similar to a coupling of 1 -- the old first-order bound called
+    # it "on the boundary"; the rule (invariant under diagonal similarity) does not
     T = np.array([[1.0, 1e12], [0.0, 1.0]]) * (1 - 1e-6)
     T[1, 1] = 1 - 2e-6
-    assert np.max(pole_classes(T, True)[1]) == BOUNDARY
+    assert np.max(pole_classes(T, True)[1]) == STABLE
+    # the same pair hidden by a rotation is not triangular any more: its rounding-level
+    # pseudospectrum (radius ~ sqrt(eps * 1e12) >> 1e-6) crosses the circle
+    Q = np.array([[0.6, -0.8], [0.8, 0.6]])
+    assert np.max(pole_classes(Q @ T @ Q.T, True)[1]) == BOUNDARY
     # the same eigenvalues, well conditioned, are stable
     assert np.max(pole_classes(np.diag([1 - 1e-6, 1 - 2e-6]), True)[1]) == STABLE
     # stacks are classified in one call
@@ -359,26 +365,46 @@ def _local_peak(A, B, C, w0, half):
     return -res.fun
 
 
+def _sigma_40_digits(A, B, C, w):
+    """σ_max(C (e^{jw} I - A)⁻¹ B) in 40-digit arithmetic (mpmath): the reference
+    that near-circle double-precision solves (error ~ eps κ(zI - A)) cannot give."""
+    import mpmath as mp
+
+    with mp.workdps(40):
+        z = mp.exp(1j * mp.mpf(float(w)))
+        M = z * mp.eye(A.shape[0]) - mp.matrix(A.tolist())
+        G = mp.matrix(C.tolist()) * mp.lu_solve(M, mp.matrix(B.tolist()))
+        return float(mp.sqrt(sum(abs(G[i]) ** 2 for i in range(G.rows))))
+
+
 @pytest.mark.parametrize("lam", [0.9998396281256249, 0.999929829617133, 0.9999796908237909,
                                  0.9999982987457201])
 def test_polish_recovers_the_peak_that_ab13dd_misses(lam):
     # paper leader, printed F, modes with 1 - ρ from 8.7e-6 down to 9.3e-8: AB13DD
-    # (tol 1e-10) alone returns up to 1e-3 below σ_max's own peak (measured)
+    # (tol 1e-10) on the unbalanced realisation returns up to 1e-3 below σ_max's own
+    # peak (measured); hinfnorm balances first (TB01ID), and polishes
+    from slycot import ab13dd
+
     from hinf_tracking.norms import hinfnorm_abcd
 
     fam = ht.ModeFamily(ht.paper_example(), ht.PAPER_PRINTED["F"])
     A, B, C, D = fam.realisation(lam)
+    unbalanced = ab13dd("D", "I", "S", "Z", 3, 1, 3, A, np.eye(3), B, C, D, 1e-10)[0]
     raw = hinfnorm_abcd(A, B, C, D, True, polish=False)[0]
     polished, fpeak = hinfnorm_abcd(A, B, C, D, True)
     ev = np.linalg.eigvals(A)
     k = int(np.argmax(np.abs(ev)))
     dist = 1 - abs(ev[k])
     ref = _local_peak(A, B, C, abs(np.angle(ev[k])), 20 * dist)
-    assert polished >= raw
+    assert polished >= raw >= unbalanced
     assert polished == pytest.approx(ref, rel=1e-8)
-    # the returned value is σ_max at the returned frequency
-    G = C @ np.linalg.solve(np.exp(1j * fpeak) * np.eye(3) - A, B)
-    assert np.linalg.svd(G, compute_uv=False)[0] == pytest.approx(polished, rel=1e-12)
+    assert raw == pytest.approx(ref, rel=1e-8)            # balancing alone recovers it
+    # the returned value is σ_max at the returned frequency, to the accuracy that a
+    # 40-digit evaluation confirms: a double-precision solve this close to the circle
+    # is off by ~eps/(1 - ρ) (measured 2e-11 at 8.7e-6, 3.8e-10 at 9.3e-8)
+    eps = np.finfo(float).eps
+    assert _sigma_40_digits(A, B, C, fpeak) == pytest.approx(polished,
+                                                             rel=1e-10 + 4 * eps / dist)
 
 
 def test_polish_is_skipped_away_from_the_boundary():

@@ -1,0 +1,420 @@
+"""The stability rule: one decision, used everywhere in the package.
+
+:func:`hinf_tracking.hinfnorm`, :class:`~hinf_tracking.ModeFamily`, the network
+routes, detectability, the starting gains and the lower bounds all ask the
+same question through this module: are the eigenvalues of A strictly inside
+the stability region (the open unit disc in discrete time, the open left
+half-plane in continuous time), *as far as double precision can tell*?
+
+The rule
+--------
+A computed eigenvalue is exact only for a nearby matrix: LAPACK's QR
+algorithm returns the eigenvalues of ``A + E`` with ``‖E‖ ≈ eps ‖A‖``.  So the
+question is not where the computed eigenvalues are, but whether the
+*rounding-level pseudospectrum*
+
+    Λ_δ(A) = {z : σ_min(zI - A) <= δ},   δ = c · eps · ‖A‖_2,  c = 2,
+
+meets the boundary.  The system is **on the boundary** when it does (the
+arithmetic cannot tell which side the poles are on), and otherwise every
+pole's side is decided by its sign: **stable** when all are inside,
+**outside** when one is outside.  The quantity compared with δ is the
+distance to instability (the complex stability radius of A, Hinrichsen and
+Pritchard; Byers)
+
+    β(A) = min over the boundary of σ_min(zI - A).
+
+Two facts make this invariant under a diagonal similarity ``T A T⁻¹``, which
+changes ``‖A‖`` and ``β`` but not the problem:
+
+* *Exact zeros are structure, not rounding.*  A is split into its irreducible
+  diagonal blocks (the strongly connected components of its sparsity graph,
+  a permutation to block-triangular form); its spectrum is the union of
+  theirs, and each block is judged on its own.  A Jordan block, a delay line
+  or an FIR filter is triangular, so every pole is judged alone, at its own
+  (exact) value: a defective pole at 0.5 is as stable as a simple one.
+* *Each irreducible block is balanced* (LAPACK xGEBAL, powers of two: an exact
+  similarity), which for an irreducible matrix comes close to the diagonal
+  scaling of least norm (Osborne, 1960); δ and β are measured there.
+
+A block passes at once when a Bauer–Fike certificate shows that Λ_δ avoids
+the boundary: with computed eigenvectors X and residual R = AX - XΛ, every
+eigenvalue of any ``A + E``, ``‖E‖ <= δ``, lies within
+``r = ‖X⁻¹‖_F (δ ‖X‖_F + ‖R‖_F)`` of a computed one (an inclusion theorem, not
+a first-order estimate), so ``|d_k| > r`` for every pole decides it.  This is
+how almost every system is decided, batched over stacks of matrices.
+
+Otherwise (defective, clustered or strongly non-normal blocks) β is bounded by
+a Lipschitz branch and bound on the boundary: σ_min(zI - A) changes by at most
+``|z - z'|``, so the values at the ends of an interval bound it from below
+over the interval.  Intervals whose lower bound exceeds δ are discarded,
+the others are halved (all of them at once, with batched SVDs); the search
+ends with a point where ``σ_min <= δ`` (on the boundary) or with every
+interval discarded (off it, proven).  In continuous time only
+``|ω| <= ‖A‖_F + 2δ`` can come within δ.  A search that exceeds
+:data:`MAX_EVALUATIONS` is reported as on the boundary (undecided means the
+arithmetic cannot tell).
+
+``stability_tol`` (a number) replaces the rule by a fixed band: inside when
+``d_k > stability_tol`` (continuous time: ``stability_tol · max(1, |λ_k|)``),
+outside when ``d_k < -stability_tol``, on the boundary otherwise.
+
+Classes
+-------
+:func:`pole_classes` gives every eigenvalue a class: :data:`STABLE`,
+:data:`BOUNDARY` or :data:`UNSTABLE`.  In a block on the boundary the poles
+nearest the touching point (within twice the nearest one's distance) are
+:data:`BOUNDARY`; the other poles of the block, and every pole of a block off
+the boundary, are classed by the sign of ``d_k = 1 - |λ_k|`` (discrete time)
+or ``d_k = -Re λ_k`` (continuous time).
+
+References
+----------
+.. [1] D. Hinrichsen and A. J. Pritchard, "Stability radii of linear systems",
+   Systems & Control Letters 7, 1-10, 1986.
+.. [2] R. Byers, "A bisection method for measuring the distance of a stable
+   matrix to the unstable matrices", SIAM J. Sci. Stat. Comput. 9, 875-881, 1988.
+.. [3] L. N. Trefethen and M. Embree, *Spectra and Pseudospectra*, Princeton, 2005
+   (Bauer–Fike, §52; the pseudospectra of Jordan blocks, §7).
+.. [4] E. E. Osborne, "On pre-conditioning of matrices", J. ACM 7, 338-345, 1960.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from ._validation import as_stability_tol
+
+__all__ = ["pole_classes", "is_stable", "stability_report", "StabilityReport", "rounding_level",
+           "STABLE", "BOUNDARY", "UNSTABLE", "ROUNDING_FACTOR", "MAX_EVALUATIONS"]
+
+EPS = float(np.finfo(float).eps)
+#: c in the rounding level δ = c · eps · ‖A‖_2
+ROUNDING_FACTOR = 2.0
+#: most σ_min evaluations the branch and bound spends on one block of order <= 8;
+#: a block of order n gets ``MAX_EVALUATIONS * (8 / n)**3`` (at least 64), so that
+#: the search costs about as much as one AB13DD call on the block
+MAX_EVALUATIONS = 4000
+#: classes returned by :func:`pole_classes`, ordered by severity
+STABLE, BOUNDARY, UNSTABLE = 0, 1, 2
+_GRID = 32          # first grid of the branch and bound
+
+
+def rounding_level(A):
+    """δ = c · eps · ‖A‖_2 for a matrix or a stack (the module's rounding level).
+
+    The spectral norm makes δ, like the pseudospectrum it measures, invariant
+    under a unitary similarity: the stacked network of an undirected graph,
+    ``(Q ⊗ I)`` times block-diagonal modes, has the level of its largest mode.
+    """
+    A = np.asarray(A)
+    if A.shape[-1] == 0:
+        return np.zeros(A.shape[:-2])
+    return ROUNDING_FACTOR * EPS * np.linalg.norm(A, 2, axis=(-2, -1))
+
+
+def _distance(ev, discrete):
+    return 1.0 - np.abs(ev) if discrete else -ev.real
+
+
+def _by_sign(dist):
+    return np.where(dist > 0, STABLE, np.where(dist < 0, UNSTABLE, BOUNDARY))
+
+
+def _bauer_fike(A, ev, X, level):
+    """Radius r (per matrix) such that Λ_level(A) ⊂ ∪_k D(λ_k, r); inf if X is singular."""
+    try:
+        Xinv = np.linalg.inv(X)
+    except np.linalg.LinAlgError:
+        flat, out = X.reshape((-1,) + X.shape[-2:]), []
+        for Xk in flat:
+            try:
+                out.append(np.linalg.inv(Xk))
+            except np.linalg.LinAlgError:
+                out.append(np.full_like(Xk, np.inf))
+        Xinv = np.array(out).reshape(X.shape)
+    R = A @ X - X * ev[..., None, :]
+    with np.errstate(invalid="ignore", over="ignore"):
+        r = np.linalg.norm(Xinv, axis=(-2, -1)) * (
+            level * np.linalg.norm(X, axis=(-2, -1)) + np.linalg.norm(R, axis=(-2, -1)))
+    return np.where(np.isfinite(r), r, np.inf)
+
+
+def _gershgorin(A, ev, X, level):
+    """Per-pole radii r_k with eig(A + E) ⊂ ∪_k D(λ_k, r_k) for every ‖E‖_2 <= level.
+
+    ``A + E = X (Λ + P) X⁻¹`` with ``P = X⁻¹ (E X + R)``; the Gershgorin discs of
+    Λ + P have radii ``Σ_j |P_kj| <= ‖y_k‖ (n · level + Σ_j ‖r_j‖)`` for unit
+    columns x_j (y_k the rows of X⁻¹, r_j the residual's columns).
+    """
+    n = A.shape[-1]
+    X = X / np.linalg.norm(X, axis=-2, keepdims=True)
+    try:
+        Xinv = np.linalg.inv(X)
+    except np.linalg.LinAlgError:
+        return np.full(ev.shape, np.inf)
+    R = A @ X - X * ev[..., None, :]
+    with np.errstate(invalid="ignore", over="ignore"):
+        r = np.linalg.norm(Xinv, axis=-1) * (
+            n * level[..., None] + np.sum(np.linalg.norm(R, axis=-2), axis=-1)[..., None])
+    return np.where(np.isfinite(r), r, np.inf)
+
+
+def _screen(A, discrete):
+    """Batched eigenvalues, distances and whether an inclusion theorem decides every pole.
+
+    Two inclusions of the eigenvalues of every ``A + E``, ``‖E‖ <= δ``, are
+    tried: Bauer–Fike (one radius for all poles) and Gershgorin's discs of
+    ``X⁻¹(A + E)X`` (one radius per pole, better when a single pole is ill
+    conditioned).  Either one avoiding the boundary decides the matrix.
+    """
+    ev, X = np.linalg.eig(A)
+    dist = np.abs(_distance(ev, discrete))
+    level = rounding_level(A)
+    decided = np.all(dist > _bauer_fike(A, ev, X, level)[..., None], axis=-1)
+    if not np.all(decided):
+        decided |= np.all(dist > _gershgorin(A, ev, X, level), axis=-1)
+    return ev, _distance(ev, discrete), decided
+
+
+def _irreducible_blocks(A):
+    """Index sets of the strongly connected components of A's sparsity graph."""
+    n = A.shape[0]
+    if n == 1:
+        return [np.arange(1)]
+    count, labels = connected_components(sp.csr_matrix(A != 0), directed=True,
+                                         connection="strong")
+    return [np.flatnonzero(labels == k) for k in range(count)]
+
+
+def _sigma_min(A, points, discrete):
+    """σ_min(zI - A) at the boundary points (angles or frequencies), batched."""
+    z = np.exp(1j * points) if discrete else 1j * points
+    M = z[:, None, None] * np.eye(A.shape[0]) - A
+    return np.linalg.svd(M, compute_uv=False)[:, -1]
+
+
+@dataclass(frozen=True)
+class _Search:
+    touches: bool       # a boundary point with σ_min <= δ was found (or undecided)
+    point: float        # its angle (discrete) or frequency (continuous); nan when off
+    lower: float        # proven lower bound of β when off the boundary, else 0
+    evaluations: int
+
+
+def _boundary_search(A, level, discrete, seeds):
+    """Lipschitz branch and bound for ``β(A) <= level`` (see the module docstring)."""
+    real = not np.iscomplexobj(A)
+    if discrete:
+        lo, hi = (0.0, np.pi) if real else (-np.pi, np.pi)
+    else:
+        hi = float(np.linalg.norm(A)) + 2.0 * level
+        lo = 0.0 if real else -hi
+    seeds = np.clip(np.abs(seeds) if real else seeds, lo, hi)
+    pts = np.unique(np.concatenate([np.linspace(lo, hi, _GRID + 1), seeds]))
+    vals = _sigma_min(A, pts, discrete)
+    evaluations = pts.size
+    slack = 4.0 * EPS * (1.0 + float(np.linalg.norm(A)))    # σ_min's own rounding
+    budget = max(64, int(MAX_EVALUATIONS * min(1.0, (8.0 / A.shape[0]) ** 3)))
+    while True:
+        k = int(np.argmin(vals))
+        if vals[k] <= level:
+            return _Search(True, float(pts[k]), 0.0, evaluations)
+        width = np.diff(pts)
+        bound = 0.5 * (vals[:-1] + vals[1:] - width) - slack
+        open_ = bound <= level
+        if not np.any(open_):
+            return _Search(False, float("nan"), float(max(np.min(bound), 0.0)), evaluations)
+        if evaluations >= budget:
+            return _Search(True, float(pts[k]), 0.0, evaluations)
+        mids = 0.5 * (pts[:-1][open_] + pts[1:][open_])
+        new = _sigma_min(A, mids, discrete)
+        evaluations += mids.size
+        pts = np.concatenate([pts, mids])
+        vals = np.concatenate([vals, new])
+        order = np.argsort(pts, kind="stable")
+        pts, vals = pts[order], vals[order]
+
+
+def _touch_classes(ev, dist, point, discrete):
+    """Classes in a block whose pseudospectrum meets the boundary at `point`."""
+    z = np.exp(1j * point) if discrete else 1j * point
+    gap = np.abs(ev - z)
+    near = gap <= 2.0 * np.min(gap) + EPS
+    return np.where(near, BOUNDARY, _by_sign(dist))
+
+
+def _judge_block(block, discrete):
+    """(eigenvalues, classes, search or None) of one irreducible block."""
+    if block.shape[0] > 1:
+        block = sla.matrix_balance(block, permute=False, separate=False)[0]
+    ev, dist, decided = _screen(block, discrete)
+    if decided:
+        return ev, _by_sign(dist), None
+    level = float(rounding_level(block))
+    seeds = np.angle(ev) if discrete else ev.imag
+    search = _boundary_search(block, level, discrete, seeds)
+    if search.touches:
+        return ev, _touch_classes(ev, dist, search.point, discrete), search
+    return ev, _by_sign(dist), search
+
+
+def _judge_matrix(A, discrete):
+    """Eigenvalues (block by block), classes and the searches of one matrix."""
+    evs, classes, searches = [], [], []
+    for idx in _irreducible_blocks(A):
+        ev, cls, search = _judge_block(A[np.ix_(idx, idx)], discrete)
+        evs.append(ev)
+        classes.append(cls)
+        if search is not None:
+            searches.append(search)
+    return np.concatenate(evs).astype(complex), np.concatenate(classes), searches
+
+
+def _band_classes(A, discrete, tol):
+    ev = np.linalg.eigvals(A)
+    dist = _distance(ev, discrete)
+    band = tol if discrete else tol * np.maximum(1.0, np.abs(ev))
+    return ev, np.where(dist > band, STABLE, np.where(dist < -band, UNSTABLE, BOUNDARY))
+
+
+def pole_classes(A, discrete, stability_tol=None):
+    """Classify the eigenvalues of A (or of a stack of matrices) by the module's rule.
+
+    Parameters
+    ----------
+    A : array_like, shape (..., n, n)
+        One matrix or a stack; real or complex, finite.
+    discrete : bool
+        Unit circle (True) or imaginary axis (False).
+    stability_tol : float or None, optional
+        None: the rule of the module docstring; a number: the fixed band override.
+
+    Returns
+    -------
+    eigenvalues : ndarray, shape (..., n)
+        For matrices decided by the branch and bound, in the order of their
+        irreducible blocks.
+    classes : ndarray of int, shape (..., n)
+        :data:`STABLE`, :data:`BOUNDARY` or :data:`UNSTABLE`, per eigenvalue.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hinf_tracking.stability import pole_classes
+    >>> pole_classes(np.diag([1 - 1e-9, 0.5]), discrete=True)[1].tolist()
+    [0, 0]
+    >>> pole_classes([[1.0, 1.0], [0.0, 1.0]], discrete=True)[1].tolist()  # Jordan at z = 1
+    [1, 1]
+    >>> pole_classes([[0.5, 1.0], [0.0, 0.5]], discrete=True)[1].tolist()  # Jordan at 0.5
+    [0, 0]
+    """
+    tol = as_stability_tol(stability_tol)
+    A = np.asarray(A)
+    if not np.iscomplexobj(A):
+        A = A.astype(float)
+    n = A.shape[-1]
+    if n == 0:
+        empty = np.zeros(A.shape[:-1], dtype=complex)
+        return empty, np.zeros(empty.shape, dtype=int)
+    if tol is not None:
+        return _band_classes(A, discrete, tol)
+    ev, dist, decided = _screen(A, discrete)
+    ev = ev.astype(complex)
+    classes = _by_sign(dist)
+    if not np.all(decided):
+        flat_A, flat_ev = A.reshape((-1, n, n)), ev.reshape((-1, n))
+        flat_cls = classes.reshape((-1, n))
+        for k in np.flatnonzero(~decided.reshape(-1)):
+            flat_ev[k], flat_cls[k], _ = _judge_matrix(flat_A[k], discrete)
+    return ev, classes
+
+
+def is_stable(A, discrete, stability_tol=None):
+    """Whether every eigenvalue of `A` is strictly inside, by the module's rule.
+
+    Examples
+    --------
+    >>> from hinf_tracking.stability import is_stable
+    >>> is_stable([[1 - 1e-10]], discrete=True), is_stable([[0.0]], discrete=False)
+    (True, False)
+    >>> is_stable([[-1.0, 1.0], [0.0, -1.0]], discrete=False)   # defective, far inside
+    True
+    """
+    A = np.asarray(A)
+    if A.size == 0:
+        return True
+    return bool(np.all(pole_classes(A, discrete, stability_tol)[1] == STABLE))
+
+
+@dataclass(frozen=True)
+class StabilityReport:
+    """How :func:`stability_report` decided one matrix.
+
+    Attributes
+    ----------
+    verdict : str
+        ``"stable"``, ``"boundary"`` or ``"unstable"``.
+    eigenvalues, classes : ndarray
+        As :func:`pole_classes` returns them.
+    blocks : int
+        Irreducible diagonal blocks the matrix was split into.
+    searched : int
+        Blocks the Bauer–Fike certificate left to the branch and bound.
+    evaluations : int
+        σ_min evaluations the branch and bound spent.
+    touching_point : float
+        Angle (discrete) or frequency (continuous) where the rounding-level
+        pseudospectrum meets the boundary; nan when it does not.
+    beta_lower : float
+        Smallest proven lower bound of β over the searched blocks (inf when
+        Bauer–Fike decided every block, 0 on the boundary).
+    """
+
+    verdict: str
+    eigenvalues: np.ndarray
+    classes: np.ndarray
+    blocks: int
+    searched: int
+    evaluations: int
+    touching_point: float
+    beta_lower: float
+
+
+def stability_report(A, discrete):
+    """The rule of the module docstring applied to one matrix, with its evidence.
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    discrete : bool
+
+    Returns
+    -------
+    StabilityReport
+
+    Examples
+    --------
+    >>> from hinf_tracking.stability import stability_report
+    >>> rep = stability_report([[-2.0, -1.0], [1.0, 0.0]], discrete=False)  # 1/(s+1)^2
+    >>> rep.verdict, rep.searched, bool(rep.beta_lower > 0.1)
+    ('stable', 1, True)
+    """
+    A = np.asarray(A)
+    A = A if np.iscomplexobj(A) else A.astype(float)
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        from .exceptions import DimensionError
+        raise DimensionError(f"A must be a square matrix, got shape {A.shape}")
+    ev, classes, searches = _judge_matrix(A, discrete) if A.size else (
+        np.zeros(0, complex), np.zeros(0, int), [])
+    worst = int(np.max(classes)) if classes.size else STABLE
+    touching = [s.point for s in searches if s.touches]
+    return StabilityReport(
+        verdict=("stable", "boundary", "unstable")[worst], eigenvalues=ev, classes=classes,
+        blocks=len(_irreducible_blocks(A)) if A.size else 0, searched=len(searches),
+        evaluations=sum(s.evaluations for s in searches),
+        touching_point=touching[0] if touching else float("nan"),
+        beta_lower=min((s.lower for s in searches), default=float("inf")))
