@@ -85,6 +85,7 @@ from ._validation import as_positive_float, as_problem, as_str_choice
 from .exceptions import (CertificateError, InfeasibleError, NotDetectableError,
                          InputTypeError, ParameterError)
 from .norms import hinfnorm_abcd
+from .stability import is_detectable
 
 __all__ = ["LowerBound", "single_mode_lower_bound", "hinf_filter_gain",
            "markov_lower_bound"]
@@ -680,15 +681,7 @@ def _result(lower, upper, L, method, details, t0):
 def _detectable(problem, radius):
     if radius == 1.0:
         return problem.is_detectable
-    A = problem.leader_A / radius
-    for lam in np.linalg.eigvals(A):
-        if abs(lam) < 1.0 - 1e-9:
-            continue
-        pencil = np.vstack([lam * np.eye(problem.order) - A, problem.C_tilde])
-        sv = np.linalg.svd(pencil, compute_uv=False)
-        if sv[-1] <= 1e-9 * max(1.0, sv[0]):
-            return False
-    return True
+    return is_detectable(problem.leader_A / radius, problem.C_tilde)
 
 
 def _stabilising_gain(problem, radius):

@@ -30,6 +30,7 @@ __all__ = [
     "SolverNotInstalledError",
     "NormComputationError",
     "SpecError",
+    "NotDetectableWarning",
 ]
 
 
@@ -123,3 +124,12 @@ class NormComputationError(HinfTrackingError, ArithmeticError):
 
 class SpecError(HinfTrackingError, ValueError):
     """A design spec file (TOML or JSON) is malformed."""
+
+
+class NotDetectableWarning(UserWarning):
+    """A problem was built whose pair (C_tilde, A_hat) is not detectable.
+
+    No gain F can then stabilise the modes: every design, start and lower
+    bound will raise :class:`NotDetectableError`.  Building the problem is
+    still allowed (to study it, or to simulate a given F).
+    """

@@ -259,6 +259,21 @@ class ModeFamily:
             ev, classes = pole_classes(self.matrices(lams), True, self._stability_tol)
         return np.max(classes, axis=-1), ev, classes
 
+    def is_stabilising(self, lams=None):
+        """Whether every mode at `lams` (default: every λ_i) is stable by the package's
+        rule (:mod:`hinf_tracking.stability`): the one "this gain is stabilising"
+        predicate, used by the starts and by tune.
+
+        Examples
+        --------
+        >>> import hinf_tracking as ht
+        >>> fam = ht.ModeFamily(ht.paper_example(), ht.PAPER_PRINTED["F"])
+        >>> fam.is_stabilising(), fam.with_gain(0 * ht.PAPER_PRINTED["F"]).is_stabilising()
+        (True, False)
+        """
+        lams = self.eigenvalues if lams is None else lams
+        return bool(np.all(self.classify(lams)[0] == STABLE))
+
     # -- norms -------------------------------------------------------------------------
     def _compute(self, lams, progress):
         with small_dense(self._problem.order):

@@ -12,6 +12,7 @@ G. Wen and V. Ugrinovskii, "Distributed H∞ tracking control for discrete-time
 multi-agent systems with a high-dimensional leader", Proc. 52nd IEEE CDC, 2013.
 """
 
+import warnings
 from functools import cached_property
 
 import numpy as np
@@ -19,7 +20,8 @@ import scipy.sparse as sp
 
 from . import topology
 from ._validation import as_dt, as_matrix, as_positive_float, as_positive_int, as_square
-from .exceptions import DimensionError, InputTypeError
+from .exceptions import DimensionError, InputTypeError, NotDetectableWarning
+from .stability import is_detectable
 
 __all__ = ["TrackingProblem"]
 
@@ -136,6 +138,12 @@ class TrackingProblem:
         for value in self.__dict__.values():      # our own copies, made read-only
             if isinstance(value, np.ndarray):
                 value.flags.writeable = False
+        if not self.is_detectable:
+            warnings.warn(
+                "(C_tilde, A_hat) is not detectable: no gain F can stabilise the modes, "
+                "so synthesize, the starts and the lower bounds will raise "
+                "NotDetectableError (PBH rank test at the leader's poles that are not "
+                "strictly inside the unit circle)", NotDetectableWarning, stacklevel=2)
 
     # -- immutability -------------------------------------------------------
     def __setattr__(self, name, value):
@@ -258,19 +266,10 @@ class TrackingProblem:
 
     @cached_property
     def is_detectable(self):
-        """Whether (C̃, Â) is detectable: PBH rank test at every eigenvalue of Â
-        that is not strictly inside the unit circle by the stability rule of
-        :mod:`hinf_tracking.norms`."""
-        from .stability import STABLE, pole_classes
-
-        tol = 1e-9
-        ev, classes = pole_classes(self.leader_A, True)
-        for lam in ev[classes != STABLE]:
-            pencil = np.vstack([lam * np.eye(self.order) - self.leader_A, self.C_tilde])
-            sv = np.linalg.svd(pencil, compute_uv=False)
-            if sv[-1] <= tol * max(1.0, sv[0]):
-                return False
-        return True
+        """Whether (C̃, Â) is detectable (:func:`hinf_tracking.stability.is_detectable`:
+        the PBH rank test at every eigenvalue of Â that the stability rule does not
+        class as strictly inside the unit circle)."""
+        return is_detectable(self.leader_A, self.C_tilde)
 
     def block(self, i, j):
         """The m0 x m0 block Â_ij of eq. (2), with 1-based i, j as in the paper."""

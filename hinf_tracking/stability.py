@@ -13,7 +13,7 @@ algorithm returns the eigenvalues of ``A + E`` with ``‖E‖ ≈ eps ‖A‖``.
 question is not where the computed eigenvalues are, but whether the
 *rounding-level pseudospectrum*
 
-    Λ_δ(A) = {z : σ_min(zI - A) <= δ},   δ = c · eps · ‖A‖_2,  c = 2,
+    Λ_δ(A) = {z : σ_min(zI - A) <= δ},   δ = c · eps · ‖A‖_2,  c = 10,
 
 meets the boundary.  The system is **on the boundary** when it does (the
 arithmetic cannot tell which side the poles are on), and otherwise every
@@ -88,18 +88,22 @@ from scipy.sparse.csgraph import connected_components
 
 from ._validation import as_stability_tol
 
-__all__ = ["pole_classes", "is_stable", "stability_report", "StabilityReport", "rounding_level",
-           "STABLE", "BOUNDARY", "UNSTABLE", "ROUNDING_FACTOR", "MAX_EVALUATIONS"]
+__all__ = ["pole_classes", "is_stable", "is_detectable", "stability_report", "StabilityReport",
+           "rounding_level", "STABLE", "BOUNDARY", "UNSTABLE", "ROUNDING_FACTOR",
+           "MAX_EVALUATIONS", "PBH_RTOL"]
 
 EPS = float(np.finfo(float).eps)
 #: c in the rounding level δ = c · eps · ‖A‖_2
-ROUNDING_FACTOR = 2.0
+ROUNDING_FACTOR = 10.0
 #: most σ_min evaluations the branch and bound spends on one block of order <= 8;
 #: a block of order n gets ``MAX_EVALUATIONS * (8 / n)**3`` (at least 64), so that
 #: the search costs about as much as one AB13DD call on the block
 MAX_EVALUATIONS = 4000
 #: classes returned by :func:`pole_classes`, ordered by severity
 STABLE, BOUNDARY, UNSTABLE = 0, 1, 2
+#: the PBH test's rank tolerance: ``σ_min([λI - A; C]) <= PBH_RTOL · max(1, σ_max)``
+#: counts as rank deficient
+PBH_RTOL = 1e-9
 _GRID = 32          # first grid of the branch and bound
 
 
@@ -124,10 +128,10 @@ def _by_sign(dist):
     return np.where(dist > 0, STABLE, np.where(dist < 0, UNSTABLE, BOUNDARY))
 
 
-def _bauer_fike(A, ev, X, level):
-    """Radius r (per matrix) such that Λ_level(A) ⊂ ∪_k D(λ_k, r); inf if X is singular."""
+def _inverse(X):
+    """X⁻¹ for a stack, with inf for the matrices that are exactly singular."""
     try:
-        Xinv = np.linalg.inv(X)
+        return np.linalg.inv(X)
     except np.linalg.LinAlgError:
         flat, out = X.reshape((-1,) + X.shape[-2:]), []
         for Xk in flat:
@@ -135,48 +139,70 @@ def _bauer_fike(A, ev, X, level):
                 out.append(np.linalg.inv(Xk))
             except np.linalg.LinAlgError:
                 out.append(np.full_like(Xk, np.inf))
-        Xinv = np.array(out).reshape(X.shape)
-    R = A @ X - X * ev[..., None, :]
-    with np.errstate(invalid="ignore", over="ignore"):
-        r = np.linalg.norm(Xinv, axis=(-2, -1)) * (
-            level * np.linalg.norm(X, axis=(-2, -1)) + np.linalg.norm(R, axis=(-2, -1)))
-    return np.where(np.isfinite(r), r, np.inf)
+        return np.array(out).reshape(X.shape)
 
 
-def _gershgorin(A, ev, X, level):
-    """Per-pole radii r_k with eig(A + E) ⊂ ∪_k D(λ_k, r_k) for every ‖E‖_2 <= level.
+#: the column scalings t tried for the isolated Gershgorin discs
+_SCALINGS = 10.0 ** -np.arange(0, 13, dtype=float)
 
-    ``A + E = X (Λ + P) X⁻¹`` with ``P = X⁻¹ (E X + R)``; the Gershgorin discs of
-    Λ + P have radii ``Σ_j |P_kj| <= ‖y_k‖ (n · level + Σ_j ‖r_j‖)`` for unit
-    columns x_j (y_k the rows of X⁻¹, r_j the residual's columns).
+
+def _inclusion_radii(A, ev, X, level):
+    """Three inclusions of the eigenvalues of every ``A + E``, ``‖E‖_2 <= level``.
+
+    With unit eigenvectors X, ``Y = X⁻¹`` (rows y_k) and residual columns
+    ``r_j = A x_j - λ_j x_j``: ``A + E = X (Λ + P) X⁻¹``, ``P = Y (E X + R)``, and
+    ``|P_kj| <= p_kj = ‖y_k‖ (level + ‖r_j‖)``.  Returned, per pole:
+
+    * Bauer–Fike: one radius ``‖P‖_2 <= ‖Y‖_F (level ‖X‖_F + ‖R‖_F)`` for all;
+    * Gershgorin: ``Σ_j p_kj`` (all eigenvalues lie in the union of these discs);
+    * isolated discs: Gershgorin after scaling column k by t (best of
+      :data:`_SCALINGS`), ``p_kk + t Σ_{j≠k} p_kj``, when that disc is disjoint
+      from every other row's disc in the same scaling; inf otherwise.  Then it
+      holds exactly one eigenvalue, and its radius is close to the first-order
+      ``κ_k · level`` without being a first-order estimate.
     """
-    n = A.shape[-1]
     X = X / np.linalg.norm(X, axis=-2, keepdims=True)
-    try:
-        Xinv = np.linalg.inv(X)
-    except np.linalg.LinAlgError:
-        return np.full(ev.shape, np.inf)
-    R = A @ X - X * ev[..., None, :]
+    Y = _inverse(X)
+    res = np.linalg.norm(A @ X - X * ev[..., None, :], axis=-2)          # ‖r_j‖
+    lev = np.asarray(level)[..., None]
     with np.errstate(invalid="ignore", over="ignore"):
-        r = np.linalg.norm(Xinv, axis=-1) * (
-            n * level[..., None] + np.sum(np.linalg.norm(R, axis=-2), axis=-1)[..., None])
-    return np.where(np.isfinite(r), r, np.inf)
+        bf = np.linalg.norm(Y, axis=(-2, -1)) * (
+            np.asarray(level) * np.linalg.norm(X, axis=(-2, -1)) + np.linalg.norm(res, axis=-1))
+        p = np.linalg.norm(Y, axis=-1)[..., :, None] * (lev[..., None] + res[..., None, :])
+    p = np.where(np.isfinite(p), p, np.inf)
+    rows = np.sum(p, axis=-1)
+    diag = np.diagonal(p, axis1=-2, axis2=-1)
+    gap = np.abs(ev[..., :, None] - ev[..., None, :])               # [j, k]
+    with np.errstate(invalid="ignore"):
+        others = rows[..., :, None] - p                                # Σ_{i≠k} p_ji at [j, k]
+    best = np.full(ev.shape, np.inf)
+    eye = np.eye(ev.shape[-1], dtype=bool)
+    with np.errstate(invalid="ignore"):
+        for t in _SCALINGS:
+            own = diag + t * (rows - diag)                              # radius of disc k
+            other = others + p / t                                      # row j's radius, at [j, k]
+            ok = np.all((gap > own[..., None, :] + other) | eye, axis=-2)
+            ok &= np.isfinite(own)
+            best = np.where(ok, np.minimum(best, own), best)
+    return np.where(np.isfinite(bf), bf, np.inf), rows, best, gap
 
 
 def _screen(A, discrete):
     """Batched eigenvalues, distances and whether an inclusion theorem decides every pole.
 
-    Two inclusions of the eigenvalues of every ``A + E``, ``‖E‖ <= δ``, are
-    tried: Bauer–Fike (one radius for all poles) and Gershgorin's discs of
-    ``X⁻¹(A + E)X`` (one radius per pole, better when a single pole is ill
-    conditioned).  Either one avoiding the boundary decides the matrix.
+    A matrix is decided when one inclusion of :func:`_inclusion_radii` keeps every
+    eigenvalue of every ``A + E``, ``‖E‖ <= δ``, off the boundary: all Bauer–Fike
+    or all Gershgorin discs avoid it, or every pole has an isolated disc that
+    avoids it and the isolated discs are pairwise disjoint (one eigenvalue each).
     """
     ev, X = np.linalg.eig(A)
     dist = np.abs(_distance(ev, discrete))
-    level = rounding_level(A)
-    decided = np.all(dist > _bauer_fike(A, ev, X, level)[..., None], axis=-1)
-    if not np.all(decided):
-        decided |= np.all(dist > _gershgorin(A, ev, X, level), axis=-1)
+    bf, rows, iso, gap = _inclusion_radii(A, ev, X, rounding_level(A))
+    decided = np.all(dist > bf[..., None], axis=-1) | np.all(dist > rows, axis=-1)
+    eye = np.eye(ev.shape[-1], dtype=bool)
+    with np.errstate(invalid="ignore"):
+        apart = np.all((gap > iso[..., :, None] + iso[..., None, :]) | eye, axis=(-2, -1))
+    decided |= apart & np.all(dist > iso, axis=-1)
     return ev, _distance(ev, discrete), decided
 
 
@@ -239,11 +265,18 @@ def _boundary_search(A, level, discrete, seeds):
         pts, vals = pts[order], vals[order]
 
 
-def _touch_classes(ev, dist, point, discrete):
-    """Classes in a block whose pseudospectrum meets the boundary at `point`."""
+def _touch_classes(ev, dist, point, level, discrete, real):
+    """Classes in a block whose pseudospectrum meets the boundary at `point`.
+
+    BOUNDARY: the poles nearest the touching point (or its mirror image, for a
+    real block), and every pole within `level` of the boundary (the disc of
+    radius `level` around it is part of the pseudospectrum); the others by sign.
+    """
     z = np.exp(1j * point) if discrete else 1j * point
     gap = np.abs(ev - z)
-    near = gap <= 2.0 * np.min(gap) + EPS
+    if real:
+        gap = np.minimum(gap, np.abs(ev - np.conj(z)))
+    near = (gap <= 2.0 * np.min(gap) + EPS) | (np.abs(dist) <= level)
     return np.where(near, BOUNDARY, _by_sign(dist))
 
 
@@ -258,7 +291,8 @@ def _judge_block(block, discrete):
     seeds = np.angle(ev) if discrete else ev.imag
     search = _boundary_search(block, level, discrete, seeds)
     if search.touches:
-        return ev, _touch_classes(ev, dist, search.point, discrete), search
+        return ev, _touch_classes(ev, dist, search.point, level, discrete,
+                                  not np.iscomplexobj(block)), search
     return ev, _by_sign(dist), search
 
 
@@ -348,6 +382,38 @@ def is_stable(A, discrete, stability_tol=None):
     if A.size == 0:
         return True
     return bool(np.all(pole_classes(A, discrete, stability_tol)[1] == STABLE))
+
+
+def is_detectable(A, C, discrete=True):
+    """Whether (C, A) is detectable: the PBH rank test at every eigenvalue of A
+    that the stability rule does not class :data:`STABLE`.
+
+    The one detectability rule of the package (the problem's
+    ``is_detectable``, the lower bounds with a radius, the starts).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+    C : array_like, shape (p, n)
+    discrete : bool, optional
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hinf_tracking.stability import is_detectable
+    >>> A = np.array([[1.0, 0.0], [1.0, 1.0]])          # Jordan block at z = 1
+    >>> is_detectable(A, [[0.0, 1.0]]), is_detectable(A, [[1.0, 0.0]])
+    (True, False)
+    """
+    A = np.asarray(A, dtype=float)
+    C = np.asarray(C, dtype=float)
+    ev, classes = pole_classes(A, discrete)
+    eye = np.eye(A.shape[0])
+    for lam in ev[classes != STABLE]:
+        sv = np.linalg.svd(np.vstack([lam * eye - A, C]), compute_uv=False)
+        if sv[-1] <= PBH_RTOL * max(1.0, sv[0]):
+            return False
+    return True
 
 
 @dataclass(frozen=True)

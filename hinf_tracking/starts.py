@@ -185,7 +185,7 @@ def dare_start(problem, process_cov=None, noise_cov=None):
             radius = _largest_radius(problem, K / s, lams)
             if radius < best[0]:
                 best = (radius, K / s, f"q={q}, scale {name}")
-    if best[0] >= 1.0:
+    if best[1] is None or not ModeFamily(problem, best[1]).is_stabilising(lams):
         raise InfeasibleError(
             "the scaled Kalman gain does not stabilise every mode: expected a largest "
             f"spectral radius < 1, got {best[0]:.6g} at the best choice ({best[2]})",
@@ -497,8 +497,8 @@ def scalable_starts(problem, n_random=0, seed=None):
             F = fn(problem)
         except InfeasibleError:
             continue
-        if _largest_radius(problem, F, lams) < 1.0 and \
-                np.isfinite(ModeFamily(problem, F).network_norm()[0]):
+        family = ModeFamily(problem, F)
+        if family.is_stabilising(lams) and np.isfinite(family.network_norm()[0]):
             out.append((name, F))
     if out and n_random:
         rng = np.random.default_rng(seed)
@@ -507,7 +507,7 @@ def scalable_starts(problem, n_random=0, seed=None):
         while k < n_random and tries < 20 * n_random:
             F = base[tries % len(base)] * (1.0 + 0.1 * rng.standard_normal(base[0].shape))
             tries += 1
-            if _largest_radius(problem, F, lams) < 1.0:
+            if ModeFamily(problem, F).is_stabilising(lams):
                 out.append((f"random[{k}]", F))
                 k += 1
     return out

@@ -52,7 +52,6 @@ from .exceptions import (HinfTrackingError, InfeasibleError, InputTypeError,
                          NotDetectableError, ParameterError)
 from .family import ModeFamily
 from .spectral_norm import network_norm, spectrum_route
-from .norms import STABLE
 from .design import Design
 from .quasi_newton import bfgs_weak_wolfe
 
@@ -524,8 +523,7 @@ def _tune_stages(family, lams, shape, x, f0, limits, radius_max, radius, f_only,
         stages.append(f"stabilise: spectral radius {res.fun:.6g}")
         if radius_max == "F0":
             limits["rmax"] = 1.0
-        stable = bool(np.all(family.with_gain(res.x.reshape(shape)).classify(lams)[0]
-                             == STABLE))
+        stable = family.with_gain(res.x.reshape(shape)).is_stabilising(lams)
         if not stable or res.fun > limits["rmax"]:
             raise InfeasibleError("F0 does not stabilise the modes and no stabilising "
                                   "gain was found from it", status=stages[-1],
