@@ -62,11 +62,12 @@ outside when ``d_k < -stability_tol``, on the boundary otherwise.
 Classes
 -------
 :func:`pole_classes` gives every eigenvalue a class: :data:`STABLE`,
-:data:`BOUNDARY` or :data:`UNSTABLE`.  In a block on the boundary the poles
-nearest the touching point (within twice the nearest one's distance) are
-:data:`BOUNDARY`; the other poles of the block, and every pole of a block off
-the boundary, are classed by the sign of ``d_k = 1 - |λ_k|`` (discrete time)
-or ``d_k = -Re λ_k`` (continuous time).
+:data:`BOUNDARY` or :data:`UNSTABLE`.  In a block on the boundary a pole is
+:data:`BOUNDARY` when it is within δ of the boundary or joined to its nearest
+boundary point by a segment inside the pseudospectrum (σ_min <= δ checked at 9
+points of it); the other poles of the block, and every pole of a block off the
+boundary, are classed by the sign of ``d_k = 1 - |λ_k|`` (discrete time) or
+``d_k = -Re λ_k`` (continuous time).
 
 References
 ----------
@@ -216,11 +217,15 @@ def _irreducible_blocks(A):
     return [np.flatnonzero(labels == k) for k in range(count)]
 
 
+def _sigma_min_at(A, z):
+    """σ_min(zI - A) at the complex points z, batched."""
+    M = np.asarray(z)[:, None, None] * np.eye(A.shape[0]) - A
+    return np.linalg.svd(M, compute_uv=False)[:, -1]
+
+
 def _sigma_min(A, points, discrete):
     """σ_min(zI - A) at the boundary points (angles or frequencies), batched."""
-    z = np.exp(1j * points) if discrete else 1j * points
-    M = z[:, None, None] * np.eye(A.shape[0]) - A
-    return np.linalg.svd(M, compute_uv=False)[:, -1]
+    return _sigma_min_at(A, np.exp(1j * points) if discrete else 1j * points)
 
 
 @dataclass(frozen=True)
@@ -265,18 +270,27 @@ def _boundary_search(A, level, discrete, seeds):
         pts, vals = pts[order], vals[order]
 
 
-def _touch_classes(ev, dist, point, level, discrete, real):
-    """Classes in a block whose pseudospectrum meets the boundary at `point`.
+#: points on the segment from a pole to its nearest boundary point at which
+#: σ_min is checked (see :func:`_touch_classes`)
+_SEGMENT = np.linspace(0.0, 1.0, 9)
 
-    BOUNDARY: the poles nearest the touching point (or its mirror image, for a
-    real block), and every pole within `level` of the boundary (the disc of
-    radius `level` around it is part of the pseudospectrum); the others by sign.
+
+def _touch_classes(ev, dist, block, level, discrete):
+    """Classes in a block whose rounding-level pseudospectrum meets the boundary.
+
+    A pole is BOUNDARY when it lies within `level` of the boundary, or when
+    σ_min <= level at its nearest boundary point and at 9 points of the segment
+    joining them (the pole is in a component of the pseudospectrum that reaches
+    the boundary); the other poles are classed by sign.
     """
-    z = np.exp(1j * point) if discrete else 1j * point
-    gap = np.abs(ev - z)
-    if real:
-        gap = np.minimum(gap, np.abs(ev - np.conj(z)))
-    near = (gap <= 2.0 * np.min(gap) + EPS) | (np.abs(dist) <= level)
+    proj = ev / np.where(ev == 0, 1.0, np.abs(ev)) if discrete else 1j * ev.imag
+    if discrete:
+        proj = np.where(ev == 0, 1.0, proj)
+    near = np.abs(dist) <= level
+    reach = _sigma_min_at(block, proj) <= level
+    for k in np.flatnonzero(reach & ~near):
+        pts = ev[k] + (proj[k] - ev[k]) * _SEGMENT
+        near[k] = bool(np.all(_sigma_min_at(block, pts) <= level))
     return np.where(near, BOUNDARY, _by_sign(dist))
 
 
@@ -291,8 +305,7 @@ def _judge_block(block, discrete):
     seeds = np.angle(ev) if discrete else ev.imag
     search = _boundary_search(block, level, discrete, seeds)
     if search.touches:
-        return ev, _touch_classes(ev, dist, search.point, level, discrete,
-                                  not np.iscomplexobj(block)), search
+        return ev, _touch_classes(ev, dist, block, level, discrete), search
     return ev, _by_sign(dist), search
 
 
