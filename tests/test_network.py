@@ -107,3 +107,86 @@ def test_sparse_problem_moderate_N_agrees(paper_F):
 def test_bad_method(paper, paper_F):
     with pytest.raises(ValueError, match="method must be one of"):
         ht.NetworkClosedLoop(paper, paper_F).hinfnorm("fast")
+
+
+# --- directed follower graphs: the direct route equals the stacked system's norm -----
+def _chain(n_followers, weight=1.0):
+    """Leader -> 1 -> 2 -> ... -> n, each follower hearing only its predecessor: with
+    equal weights D̆ is one Jordan block (defective), the predecessor-following platoon."""
+    A = np.zeros((n_followers + 1, n_followers + 1))
+    A[1, 0] = 1.0
+    for i in range(2, n_followers + 1):
+        A[i, i - 1] = weight
+    return A
+
+
+def _random_digraph(n_followers, seed, p=0.3):
+    """A random directed follower graph with a spanning tree rooted at the leader."""
+    rng = np.random.default_rng(seed)
+    N = n_followers + 1
+    A = np.where(rng.random((N, N)) < p, rng.uniform(0.5, 2.0, (N, N)), 0.0)
+    np.fill_diagonal(A, 0.0)
+    A[0, :] = 0.0
+    for i in range(1, N):                      # a random tree: i hears an earlier node
+        A[i, rng.integers(0, i)] = rng.uniform(0.5, 2.0)
+    return A
+
+
+def _stacked_references(net):
+    """References for the stacked system, neither of which uses our stability rule:
+    SLICOT AB13DD called directly (no scaling, no balancing), the largest eigenvalue
+    modulus, and a refined sweep of σ_max (plain LU solves: a lower bound that must
+    reach the norm)."""
+    import scipy.optimize as opt
+    from slycot import ab13dd
+
+    sys = net.system
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    raw = ab13dd("D", "I", "S", "Z", n, B.shape[1], C.shape[0], A, np.eye(n), B, C, D,
+                 1e-10)[0]
+    ev = np.linalg.eigvals(A)
+
+    def sigma(w):
+        G = C @ np.linalg.solve(np.exp(1j * w) * np.eye(n) - A, B)
+        return np.linalg.svd(G, compute_uv=False)[0]
+
+    grid = np.unique(np.concatenate([[0.0], np.geomspace(1e-6, np.pi, 300),
+                                     np.abs(np.angle(ev[np.abs(ev) > 0.99]))]))
+    vals = np.array([sigma(w) for w in grid])
+    sweep = float(np.max(vals))
+    for k in np.argsort(vals)[-3:]:
+        lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
+        res = opt.minimize_scalar(lambda w: -sigma(w), bounds=(lo, hi), method="bounded",
+                                  options={"xatol": 1e-10})
+        sweep = max(sweep, -res.fun)
+    return float(raw), float(np.max(np.abs(ev))), sweep
+
+
+@pytest.mark.parametrize("make", [
+    lambda: _chain(3), lambda: _chain(12), lambda: _chain(40),          # defective D̆
+    lambda: _chain(8, weight=0.7),
+    lambda: _random_digraph(6, 0), lambda: _random_digraph(15, 1),
+    lambda: _random_digraph(30, 2),
+])
+def test_directed_network_norm_equals_the_stacked_system(paper_F, make, rtol=1e-6):
+    prob = leader_problem(make(), require_undirected=False)
+    assert not prob.is_undirected
+    net = ht.NetworkClosedLoop(prob, 0.3 * paper_F)
+    raw, rho, sweep = _stacked_references(net)
+    assert rho < 1                                  # stable (the paper's leader has a
+    norm, _ = net.hinfnorm()                        # Jordan block at 1: modes are near it)
+    assert np.isfinite(norm)
+    assert norm >= raw * (1 - 1e-9)                 # never below plain AB13DD
+    # the refined sweep reaches it (σ_max near the circle is only known to ~1e-6 here)
+    assert sweep <= norm * (1 + rtol) and sweep >= norm * (1 - rtol)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("make", [lambda: _chain(150), lambda: _random_digraph(150, 3, p=0.03)])
+def test_directed_network_norm_equals_the_stacked_system_150_followers(paper_F, make):
+    # faster twin: test_directed_network_norm_equals_the_stacked_system (up to 40).
+    # On the 150-chain plain AB13DD is 2.5 % low (1.8052e7 against 1.8499e7, which
+    # the sweep confirms to 2.5e-6: σ_max evaluations at a norm of 1.8e7 scatter by
+    # ~3e-6); hinfnorm balances the realisation before AB13DD
+    test_directed_network_norm_equals_the_stacked_system(paper_F, make, rtol=1e-5)
