@@ -65,6 +65,8 @@ def as_matrix(value, name, shape=None, allow_empty=False):
 
 def check_finite(arr, name):
     """Raise NonFiniteError when `arr` (dense or sparse) has NaN or inf."""
+    if not sp.issparse(arr) and np.isfinite(arr).all():     # the common case, one pass
+        return arr
     if sp.issparse(arr):
         coo = arr.tocoo()
         bad = np.flatnonzero(~np.isfinite(coo.data))

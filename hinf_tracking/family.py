@@ -31,7 +31,7 @@ from ._validation import (as_dt_value, as_flag, as_gain, as_nonneg_float, as_pro
                           as_progress, as_scalar, as_stability_tol, as_tol, as_vector)
 from ._threads import small_dense
 from .exceptions import InputTypeError
-from .norms import hinfnorm_abcd, unstable_fpeak
+from .norms import RAW_PEAK_SHORTFALL, hinfnorm_abcd, raw_peak_abcd, unstable_fpeak
 from .stability import STABLE, pole_classes
 
 __all__ = ["ModeFamily", "unique_eigenvalues", "PROGRESS_MIN_MODES"]
@@ -156,6 +156,7 @@ class ModeFamily:
         self._stability_tol = as_stability_tol(stability_tol)
         self._polish = as_flag(polish, "polish")
         self._cache = {}
+        self._raw = {}                  # AB13DD's raw peaks (network_norm's screening)
         self._distinct = None
         self._evaluations = 0
 
@@ -275,11 +276,12 @@ class ModeFamily:
         return bool(np.all(self.classify(lams)[0] == STABLE))
 
     # -- norms -------------------------------------------------------------------------
-    def _compute(self, lams, progress):
+    def _compute(self, lams, progress, raw=False):
         with small_dense(self._problem.order):
-            return self._compute_all(lams, progress)
+            return self._compute_all(lams, progress, raw)
 
-    def _compute_all(self, lams, progress):
+    def _compute_all(self, lams, progress, raw):
+        """(norm, fpeak) per λ: exact (hinfnorm_abcd), or AB13DD's raw peak."""
         worst, ev, classes = self.classify(lams)
         dt = self._problem.dt
         out = []
@@ -289,8 +291,11 @@ class ModeFamily:
                 continue
             A, B, C, D = self.realisation(lams[k])
             self._evaluations += 1
-            out.append(hinfnorm_abcd(A, B, C, D, dt, self._tol, check_stability=False,
-                                     polish=self._polish))
+            if raw:
+                out.append(raw_peak_abcd(A, B, C, D, dt, self._tol))
+            else:
+                out.append(hinfnorm_abcd(A, B, C, D, dt, self._tol, check_stability=False,
+                                         polish=self._polish))
         return out
 
     def _key(self, lam):
@@ -332,14 +337,39 @@ class ModeFamily:
         return norms[inverse], fpeaks[inverse]
 
     def network_norm(self, progress=None):
-        """``(norm, fpeak, λ)`` of the worst mode: the network norm (Theorem 1)."""
+        """``(norm, fpeak, λ)`` of the worst mode: the network norm (Theorem 1).
+
+        Every distinct mode gets AB13DD's raw peak (the realisation as it is, no
+        balancing, no polish); only the modes whose raw value is within
+        ``2 RAW_PEAK_SHORTFALL`` of the largest (those that can still be the
+        maximum) are computed exactly (balanced, polished).
+        """
         progress = as_progress(progress)
         unique, _ = self.distinct
-        norms, fpeaks = self.curve(unique, progress)
-        if norms.size == 0:
+        if unique.size == 0:
             return 0.0, 0.0, float("nan")
+        if not self._polish:
+            norms, fpeaks = self.curve(unique, progress)
+        else:
+            norms, fpeaks = self._raw_curve(unique, progress)
+            top = np.max(norms)
+            cand = np.flatnonzero(norms * (1.0 + 2.0 * RAW_PEAK_SHORTFALL) >= top) \
+                if np.isfinite(top) else np.flatnonzero(np.isinf(norms))
+            norms[cand], fpeaks[cand] = self.curve(unique[cand], progress)
         k = int(np.argmax(norms))
         return float(norms[k]), float(fpeaks[k]), unique[k]
+
+    def _raw_curve(self, lams, progress):
+        """AB13DD's raw ``(norms, fpeaks)`` (:func:`~hinf_tracking.norms.raw_peak_abcd`;
+        exact values where already cached)."""
+        keys = [self._key(lam) for lam in lams]
+        missing = [i for i, k in enumerate(keys) if k not in self._cache and k not in self._raw]
+        if missing:
+            for i, res in zip(missing, self._compute(lams[missing], progress, raw=True)):
+                self._raw[keys[i]] = res
+        res = np.array([self._cache.get(k, self._raw.get(k)) for k in keys],
+                       dtype=float).reshape(-1, 2)
+        return res[:, 0].copy(), res[:, 1].copy()
 
     # -- a validated bound on the variation of g ----------------------------------------
     def variation_gains(self, c):

@@ -76,6 +76,7 @@ pole strictly outside, fpeak is ``nan`` (no peak frequency exists), as in
 ControlSystems.jl.
 """
 
+import math
 import warnings
 
 import numpy as np
@@ -182,38 +183,52 @@ def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability
 
 def _pow2(x):
     """The power of two nearest ``x > 0`` (1 for 0): scaling by it is exact."""
-    return float(2.0 ** np.round(np.log2(x))) if x > 0 else 1.0
+    if not x > 0:
+        return 1.0
+    mantissa, exponent = math.frexp(float(x))       # x = mantissa 2^exponent, [0.5, 1)
+    return math.ldexp(1.0, exponent - (mantissa < 0.7071067811865476))
 
 
 def _scaled(A, B, C, D, discrete):
-    """The realisation AB13DD sees, with the norm's factor and the frequency's.
+    """Two realisations of G, the norm's factor and the frequency's.
 
     Continuous time: A, B divided by α (a change of time unit, frequencies x α).
-    Then B, C, D are scaled so that their largest entries are about 1.  All
-    factors are powers of two, so σ_max(G) is scaled exactly.
+    The states are balanced by SLICOT TB01ID (a diagonal similarity; it makes
+    ``|B_i|`` and ``|C_i|`` of each state comparable, so that ``max|B| max|C|``
+    measures G and not the realisation's scaling), and then B, C, D are divided
+    by powers of two so that the balanced ones have largest entries about 1.
+
+    Returns ``(balanced, plain, factor, alpha)``: AB13DD sees ``balanced``; the
+    polish and the fallback search evaluate σ_max on ``plain``, which differs
+    from the caller's realisation by powers of two only, so their values are
+    σ_max in the caller's own coordinates, to the bit.
     """
-    alpha = 1.0 if discrete else _pow2(np.max(np.abs(A)))
-    A, B = A / alpha, B / alpha
-    sb, sc = _pow2(np.max(np.abs(B))), _pow2(np.max(np.abs(C)))
-    B, C, D = B / sb, C / sc, (D / sb) / sc
-    sd = max(1.0, _pow2(np.max(np.abs(D)))) if D.size else 1.0
-    C, D = C / sd, D / sd
-    return (A, B, C, D), sb * sc * sd, alpha
+    if not discrete:
+        alpha = _pow2(np.abs(A).max())
+        A, B = A / alpha, B / alpha
+    else:
+        alpha = 1.0
+    Ab, Bb, Cb = _balanced(A, B, C)
+    sb, sc = _pow2(np.abs(Bb).max()), _pow2(np.abs(Cb).max())
+    sd = max(1.0, _pow2(np.abs(D).max() / sb / sc)) if D.size else 1.0
+    if sb == sc == sd == 1.0:
+        return (Ab, Bb, Cb, D), (A, B, C, D), 1.0, alpha
+    D = ((D / sb) / sc) / sd
+    balanced = (Ab, Bb / sb, Cb / (sc * sd), D)
+    plain = (A, B / sb, C / (sc * sd), D)
+    return balanced, plain, sb * sc * sd, alpha
 
 
 def _balanced(A, B, C):
-    """The states balanced by SLICOT TB01ID (a diagonal similarity) for AB13DD.
-
-    Only AB13DD sees the balanced realisation.  The polish and the fallback
-    search evaluate σ_max on the scaled one, which differs from the caller's
-    by powers of two only, so their values are σ_max in the caller's own
-    coordinates, to the bit.
-    """
+    """The states balanced by SLICOT TB01ID (unchanged if it fails or overflows)."""
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     try:
-        return _slycot("tb01id")(n, m, p, 0.0, A.copy(), B.copy(), C.copy(), job="A")[1:4]
+        out = _slycot("tb01id")(n, m, p, 0.0, A.copy(), B.copy(), C.copy(), job="A")[1:4]
     except Exception:                   # balancing is an optimisation, never a requirement
         return A, B, C
+    with np.errstate(over="ignore", invalid="ignore"):      # one pass over the outputs
+        finite = np.isfinite(out[0].sum() + out[1].sum() + out[2].sum())
+    return out if finite else (A, B, C)
 
 
 def _hinfnorm_abcd(A, B, C, D, discrete, dt, tol, stability_tol, check_stability, polish):
@@ -227,14 +242,35 @@ def _hinfnorm_abcd(A, B, C, D, discrete, dt, tol, stability_tol, check_stability
         return 0.0, 0.0
     if n == 0 or not np.any(B) or not np.any(C):
         return float(sla.svdvals(D)[0]), 0.0
-    (A, B, C, D), factor, alpha = _scaled(A, B, C, D, discrete)
-    gpeak, fpeak = _ab13dd(*_balanced(A, B, C), D, discrete, tol)
+    balanced, (A, B, C, D), factor, alpha = _scaled(A, B, C, D, discrete)
+    gpeak, fpeak = _ab13dd(*balanced, discrete, tol)
     if not np.isfinite(gpeak):
         # stable by our rule but inside AB13DD's own boundary threshold
         gpeak, fpeak = _peak_search(A, B, C, D, discrete)
     elif polish and np.isfinite(fpeak):
         gpeak, fpeak = _polish(A, B, C, D, discrete, gpeak, fpeak)
     return _unscaled(gpeak, fpeak, factor, alpha if not discrete else 1.0 / as_dt_value(dt))
+
+
+def raw_peak_abcd(A, B, C, D, dt, tol=1e-10):
+    """AB13DD's peak on the realisation as given: no stability test, no scaling, no
+    balancing, no polish (fallback search only where AB13DD reports inf).
+
+    The caller vouches that (A, B, C, D) is finite and stable.  The value is
+    low by at most :data:`RAW_PEAK_SHORTFALL` (measured), which is what
+    :meth:`ModeFamily.network_norm` needs to pick the modes that can be the
+    largest before computing those exactly.  fpeak is in rad/sample
+    (discrete) or rad per time unit.
+    """
+    discrete = is_discrete_dt(dt)
+    if D.size == 0:
+        return 0.0, 0.0
+    gpeak, fpeak = _ab13dd(A, B, C, D, discrete, tol)
+    if not np.isfinite(gpeak):
+        gpeak, fpeak = _peak_search(A, B, C, D, discrete)
+    if discrete and np.isfinite(fpeak):
+        fpeak = fpeak / as_dt_value(dt)
+    return float(gpeak), float(fpeak)
 
 
 def _ab13dd(A, B, C, D, discrete, tol):
@@ -269,6 +305,11 @@ def _unscaled(gpeak, fpeak, factor, frequency_factor):
 #: [1e-5, 3e-5] and up to 4.3e-6 in [1e-4, 1e-3]; beyond 1e-3 at most 4.4e-9,
 #: within the 1e-8 allowed for it)
 POLISH_DISTANCE = 1e-3
+#: how far AB13DD's raw peak was measured below σ_max's own peak, at worst
+#: (unbalanced realisations, 1 - ρ in [1e-5, 3e-5]; balanced, the shortfall
+#: measured on the same modes was at most 1.5e-8): a mode whose raw value is
+#: more than twice this below another's cannot be the largest
+RAW_PEAK_SHORTFALL = 3.1e-3
 #: frequencies per window on each level of the polish's grid refinement
 POLISH_GRID = 33
 #: the polish refines each window's grid step down to this fraction of its width

@@ -91,7 +91,7 @@ from ._validation import as_stability_tol
 
 __all__ = ["pole_classes", "is_stable", "is_detectable", "stability_report", "StabilityReport",
            "rounding_level", "STABLE", "BOUNDARY", "UNSTABLE", "ROUNDING_FACTOR",
-           "MAX_EVALUATIONS", "PBH_RTOL"]
+           "MAX_EVALUATIONS", "PBH_RTOL", "LEVEL_SET_MARGIN"]
 
 EPS = float(np.finfo(float).eps)
 #: c in the rounding level δ = c · eps · ‖A‖_2
@@ -147,71 +147,81 @@ def _inverse(X):
 _SCALINGS = 10.0 ** -np.arange(0, 13, dtype=float)
 
 
-def _inclusion_radii(A, ev, X, level):
-    """Three inclusions of the eigenvalues of every ``A + E``, ``‖E‖_2 <= level``.
-
-    With unit eigenvectors X, ``Y = X⁻¹`` (rows y_k) and residual columns
-    ``r_j = A x_j - λ_j x_j``: ``A + E = X (Λ + P) X⁻¹``, ``P = Y (E X + R)``, and
-    ``|P_kj| <= p_kj = ‖y_k‖ (level + ‖r_j‖)``.  Returned, per pole:
-
-    * Bauer–Fike: one radius ``‖P‖_2 <= ‖Y‖_F (level ‖X‖_F + ‖R‖_F)`` for all;
-    * Gershgorin: ``Σ_j p_kj`` (all eigenvalues lie in the union of these discs);
-    * isolated discs: Gershgorin after scaling column k by t (best of
-      :data:`_SCALINGS`), ``p_kk + t Σ_{j≠k} p_kj``, when that disc is disjoint
-      from every other row's disc in the same scaling; inf otherwise.  Then it
-      holds exactly one eigenvalue, and its radius is close to the first-order
-      ``κ_k · level`` without being a first-order estimate.
-    """
+def _eigen_residuals(A, ev, X):
+    """Unit eigenvectors X, ``Y = X⁻¹`` and the residual norms ``‖A x_j - λ_j x_j‖``."""
     X = X / np.linalg.norm(X, axis=-2, keepdims=True)
     Y = _inverse(X)
-    res = np.linalg.norm(A @ X - X * ev[..., None, :], axis=-2)          # ‖r_j‖
-    lev = np.asarray(level)[..., None]
+    res = np.linalg.norm(A @ X - X * ev[..., None, :], axis=-2)
+    return X, Y, res
+
+
+def _bauer_fike(X, Y, res, level):
+    """One radius for all poles: ``‖P‖_2 <= ‖Y‖_F (level ‖X‖_F + ‖R‖_F)``."""
     with np.errstate(invalid="ignore", over="ignore"):
-        bf = np.linalg.norm(Y, axis=(-2, -1)) * (
-            np.asarray(level) * np.linalg.norm(X, axis=(-2, -1)) + np.linalg.norm(res, axis=-1))
-        p = np.linalg.norm(Y, axis=-1)[..., :, None] * (lev[..., None] + res[..., None, :])
-    p = np.where(np.isfinite(p), p, np.inf)
-    rows = np.sum(p, axis=-1)
-    diag = np.diagonal(p, axis1=-2, axis2=-1)
-    gap = np.abs(ev[..., :, None] - ev[..., None, :])               # [j, k]
-    with np.errstate(invalid="ignore"):
+        r = np.linalg.norm(Y, axis=(-2, -1)) * (
+            level * np.linalg.norm(X, axis=(-2, -1)) + np.linalg.norm(res, axis=-1))
+    return np.where(np.isfinite(r), r, np.inf)
+
+
+def _gershgorin(ev, Y, res, level):
+    """Per-pole radii: the plain Gershgorin discs and the isolated ones.
+
+    ``|P_kj| <= p_kj = ‖y_k‖ (level + ‖r_j‖)``.  Plain: ``Σ_j p_kj`` (all
+    eigenvalues lie in the union of these discs).  Isolated: Gershgorin after
+    scaling column k by t (best of :data:`_SCALINGS`), ``p_kk + t Σ_{j≠k} p_kj``,
+    when that disc is disjoint from every other row's disc in the same scaling
+    (inf otherwise); it then holds exactly one eigenvalue, and its radius is
+    close to the first-order ``κ_k · level`` without being a first-order estimate.
+    """
+    with np.errstate(invalid="ignore", over="ignore"):
+        p = np.linalg.norm(Y, axis=-1)[..., :, None] * (
+            np.asarray(level)[..., None, None] + res[..., None, :])
+        p = np.where(np.isfinite(p), p, np.inf)
+        rows = np.sum(p, axis=-1)
+        diag = np.diagonal(p, axis1=-2, axis2=-1)
+        gap = np.abs(ev[..., :, None] - ev[..., None, :])              # [j, k]
         others = rows[..., :, None] - p                                # Σ_{i≠k} p_ji at [j, k]
-    best = np.full(ev.shape, np.inf)
-    eye = np.eye(ev.shape[-1], dtype=bool)
-    with np.errstate(invalid="ignore"):
-        for t in _SCALINGS:
-            own = diag + t * (rows - diag)                              # radius of disc k
-            other = others + p / t                                      # row j's radius, at [j, k]
-            ok = np.all((gap > own[..., None, :] + other) | eye, axis=-2)
-            ok &= np.isfinite(own)
-            best = np.where(ok, np.minimum(best, own), best)
-    return np.where(np.isfinite(bf), bf, np.inf), rows, best, gap
+        t = _SCALINGS.reshape((-1,) + (1,) * (ev.ndim))               # scalings first
+        own = diag + t * (rows - diag)                                 # (T, ..., k)
+        other = others + p / t[..., None]                              # (T, ..., j, k)
+        eye = np.eye(ev.shape[-1], dtype=bool)
+        ok = np.all((gap > own[..., None, :] + other) | eye, axis=-2) & np.isfinite(own)
+        iso = np.min(np.where(ok, own, np.inf), axis=0)
+        apart = np.all((gap > iso[..., :, None] + iso[..., None, :]) | eye, axis=(-2, -1))
+    return rows, np.where(apart[..., None], iso, np.inf)
 
 
 def _screen(A, discrete):
     """Batched eigenvalues, distances and whether an inclusion theorem decides every pole.
 
-    A matrix is decided when one inclusion of :func:`_inclusion_radii` keeps every
-    eigenvalue of every ``A + E``, ``‖E‖ <= δ``, off the boundary: all Bauer–Fike
-    or all Gershgorin discs avoid it, or every pole has an isolated disc that
-    avoids it and the isolated discs are pairwise disjoint (one eigenvalue each).
+    With unit eigenvectors X, ``Y = X⁻¹`` and residual columns ``r_j = A x_j - λ_j
+    x_j``: ``A + E = X (Λ + P) X⁻¹``, ``P = Y (E X + R)``.  A matrix is decided when
+    one inclusion of the eigenvalues of every ``A + E``, ``‖E‖ <= δ``, keeps them
+    off the boundary: Bauer–Fike (:func:`_bauer_fike`, tried first: cheapest),
+    or the plain or the isolated Gershgorin discs (:func:`_gershgorin`, for the
+    matrices Bauer–Fike leaves).
     """
+    if A.ndim == 2:
+        ev, signed, decided = _screen(A[None], discrete)
+        return ev[0], signed[0], bool(decided[0])
     ev, X = np.linalg.eig(A)
-    dist = np.abs(_distance(ev, discrete))
-    bf, rows, iso, gap = _inclusion_radii(A, ev, X, rounding_level(A))
-    decided = np.all(dist > bf[..., None], axis=-1) | np.all(dist > rows, axis=-1)
-    eye = np.eye(ev.shape[-1], dtype=bool)
-    with np.errstate(invalid="ignore"):
-        apart = np.all((gap > iso[..., :, None] + iso[..., None, :]) | eye, axis=(-2, -1))
-    decided |= apart & np.all(dist > iso, axis=-1)
-    return ev, _distance(ev, discrete), decided
+    signed = _distance(ev, discrete)
+    dist = np.abs(signed)
+    level = rounding_level(A)
+    X, Y, res = _eigen_residuals(A, ev, X)
+    decided = np.all(dist > _bauer_fike(X, Y, res, level)[..., None], axis=-1)
+    if not np.all(decided):
+        left = ~decided
+        rows, iso = _gershgorin(ev[left], Y[left], res[left], level[left])
+        decided[left] = np.all(dist[left] > rows, axis=-1) | np.all(dist[left] > iso, axis=-1)
+    return ev, signed, decided
 
 
 def _irreducible_blocks(A):
     """Index sets of the strongly connected components of A's sparsity graph."""
     n = A.shape[0]
-    if n == 1:
-        return [np.arange(1)]
+    if n == 1 or np.all(A != 0):
+        return [np.arange(n)]
     count, labels = connected_components(sp.csr_matrix(A != 0), directed=True,
                                          connection="strong")
     return [np.flatnonzero(labels == k) for k in range(count)]
@@ -294,14 +304,55 @@ def _touch_classes(ev, dist, block, level, discrete):
     return np.where(near, BOUNDARY, _by_sign(dist))
 
 
-def _judge_block(block, discrete):
-    """(eigenvalues, classes, search or None) of one irreducible block."""
-    if block.shape[0] > 1:
-        block = sla.matrix_balance(block, permute=False, separate=False)[0]
-    ev, dist, decided = _screen(block, discrete)
-    if decided:
-        return ev, _by_sign(dist), None
+#: Byers' level-set test counts as clear of the boundary when every eigenvalue of
+#: its pencil is at least this far from it, times max(1, ‖A‖_2) in discrete time and
+#: ‖A‖_2 in continuous time (see :func:`_level_set_clear`)
+LEVEL_SET_MARGIN = 1e-6
+
+
+def _level_set_clear(A, level, discrete):
+    """Byers' level-set test at ``level``: True when no boundary point can have
+    ``σ_min(zI - A) = level`` (so β(A) > level), with :data:`LEVEL_SET_MARGIN`.
+
+    ``level`` is a singular value of ``zI - A`` at a boundary point z exactly
+    when z is an eigenvalue of the Hamiltonian ``[[A, level I], [-level I, -Aᴴ]]``
+    on the imaginary axis (continuous time), or of the symplectic pencil
+    ``[[A, level I], [0, I]] - z [[I, 0], [level I, Aᴴ]]`` on the unit circle
+    (discrete time).  The pencil's eigenvalues start at A's and their mirror
+    images and reach the boundary as the level rises to β; one O(n³)
+    eigenproblem, like one step of AB13DD's own iteration.  Only "clear" is
+    trusted; anything nearer goes to the branch and bound.
+    """
+    n = A.shape[0]
+    eye, zero = np.eye(n), np.zeros((n, n))
+    AH = A.conj().T
+    with np.errstate(all="ignore"):
+        if discrete:
+            mu = sla.eigvals(np.block([[A, level * eye], [zero, eye]]),
+                             np.block([[eye, zero], [level * eye, AH]]))
+            gap = np.abs(np.abs(mu) - 1.0)
+        else:
+            mu = np.linalg.eigvals(np.block([[A, level * eye], [-level * eye, -AH]]))
+            gap = np.abs(mu.real)
+    gap = np.where(np.isnan(gap), np.inf, gap)      # infinite pencil eigenvalues
+    return bool(np.all(gap > _margin(A, discrete)))
+
+
+def _margin(A, discrete):
+    """The level-set margin in the block's own scale: the pencil's eigenvalues are
+    computed to about eps ‖A‖ (absolute), so the margin grows with ‖A‖ (in
+    continuous time the margin is relative to ‖A‖, which keeps it scale-invariant)."""
+    norm = float(np.linalg.norm(A, 2))
+    return LEVEL_SET_MARGIN * (max(1.0, norm) if discrete else norm)
+
+
+def _search_block(block, ev, dist, discrete):
+    """(eigenvalues, classes, search) of a balanced irreducible block that the
+    inclusion certificates left undecided: Byers' test, then the branch and bound."""
     level = float(rounding_level(block))
+    if np.all(np.abs(dist) > _margin(block, discrete)) and \
+            _level_set_clear(block, level, discrete):
+        return ev, _by_sign(dist), _Search(False, float("nan"), level, 0)
     seeds = np.angle(ev) if discrete else ev.imag
     search = _boundary_search(block, level, discrete, seeds)
     if search.touches:
@@ -310,14 +361,29 @@ def _judge_block(block, discrete):
 
 
 def _judge_matrix(A, discrete):
-    """Eigenvalues (block by block), classes and the searches of one matrix."""
-    evs, classes, searches = [], [], []
-    for idx in _irreducible_blocks(A):
-        ev, cls, search = _judge_block(A[np.ix_(idx, idx)], discrete)
-        evs.append(ev)
-        classes.append(cls)
-        if search is not None:
-            searches.append(search)
+    """Eigenvalues (block by block), classes and the searches of one matrix.
+
+    Blocks of one size are screened together (one batched call), so that a
+    triangular matrix of order n costs a few numpy calls, not n.
+    """
+    blocks = _irreducible_blocks(A)
+    evs, classes, searches = [None] * len(blocks), [None] * len(blocks), []
+    by_size = {}
+    for b, idx in enumerate(blocks):
+        by_size.setdefault(idx.size, []).append(b)
+    for size, members in by_size.items():
+        stack = np.stack([A[np.ix_(blocks[b], blocks[b])] for b in members])
+        if size > 1:
+            stack = np.stack([sla.matrix_balance(M, permute=False, separate=False)[0]
+                              for M in stack])
+        ev, dist, decided = _screen(stack, discrete)
+        for j, b in enumerate(members):
+            if decided[j]:
+                evs[b], classes[b] = ev[j], _by_sign(dist[j])
+            else:
+                evs[b], classes[b], search = _search_block(stack[j], ev[j], dist[j],
+                                                           discrete)
+                searches.append(search)
     return np.concatenate(evs).astype(complex), np.concatenate(classes), searches
 
 
@@ -369,6 +435,8 @@ def pole_classes(A, discrete, stability_tol=None):
         return empty, np.zeros(empty.shape, dtype=int)
     if tol is not None:
         return _band_classes(A, discrete, tol)
+    if A.ndim == 2:
+        return _judge_matrix(A, discrete)[:2]
     ev, dist, decided = _screen(A, discrete)
     ev = ev.astype(complex)
     classes = _by_sign(dist)
@@ -479,7 +547,7 @@ def stability_report(A, discrete):
     --------
     >>> from hinf_tracking.stability import stability_report
     >>> rep = stability_report([[-2.0, -1.0], [1.0, 0.0]], discrete=False)  # 1/(s+1)^2
-    >>> rep.verdict, rep.searched, bool(rep.beta_lower > 0.1)
+    >>> rep.verdict, rep.searched, bool(rep.beta_lower > 0)
     ('stable', 1, True)
     """
     A = np.asarray(A)

@@ -283,8 +283,10 @@ def test_near_boundary_rules_of_issue_9_stay():
 def test_report_evidence():
     rep = stability_report(np.diag([0.5, 0.2]), True)
     assert rep.verdict == "stable" and rep.blocks == 2 and rep.searched == 0
-    rep = stability_report([[-2.0, -1.0], [1.0, 0.0]], False)        # defective at -1
-    assert rep.verdict == "stable" and rep.searched == 1 and rep.beta_lower > 0.1
+    A2 = np.array([[-2.0, -1.0], [1.0, 0.0]])                          # defective at -1
+    rep = stability_report(A2, False)
+    assert rep.verdict == "stable" and rep.searched == 1
+    assert rep.beta_lower >= rounding_level(A2)         # proven: β above the rounding level
     rep = stability_report([[0.0, 1.0], [-1.0, 0.0]], False)         # poles at ±j
     assert rep.verdict == "boundary" and rep.touching_point == pytest.approx(1.0)
     assert np.all(rep.classes != STABLE)
