@@ -20,7 +20,6 @@ import scipy.sparse as sp
 from slycot import ab13dd
 
 import hinf_tracking as ht
-from hinf_tracking.norms import hinfnorm_abcd
 from hinf_tracking.stability import pole_classes
 
 HERE = os.path.dirname(os.path.abspath(__file__))

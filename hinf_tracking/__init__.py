@@ -11,13 +11,15 @@ receives from node j (see :mod:`hinf_tracking.topology`).
 __version__ = "0.1.0"
 
 from . import (bounds, certificates, exceptions, family, graphs, robustness, scaling,
-               spectral_norm, spectrum, starts, study, switching, topology, tradeoff, tuning)
+               spectral_norm, spectrum, stability, starts, study, switching, topology, tradeoff,
+               tuning)
 from .exceptions import *  # noqa: F401,F403  (every error class at top level)
 from .examples import PAPER_ADJACENCY, PAPER_LEADER_A, PAPER_PRINTED, paper_example
 from .family import ModeFamily
 from .modes import decoupled_modes, mode_matrix, mode_norms, norm_vs_lambda
 from .network import Agreement, NetworkClosedLoop
 from .norms import hinfnorm
+from .stability import is_stable, stability_report
 from .problem import TrackingProblem
 from .simulate import Simulation, paper_disturbance, simulate
 from .design import Design
@@ -40,4 +42,5 @@ __all__ = [
     "single_mode_lower_bound", "link_failures", "NetworkNorm", "network_norm",
     "BreveSpectrum", "run_study", "certify_switching", "tradeoff", "bounds", "graphs",
     "robustness", "scaling", "spectral_norm", "spectrum", "starts", "study", "switching",
+    "stability", "is_stable", "stability_report",
 ] + exceptions.__all__

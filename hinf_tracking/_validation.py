@@ -11,8 +11,7 @@ import numbers
 import numpy as np
 import scipy.sparse as sp
 
-from .exceptions import (DimensionError, InputTypeError, NonFiniteError, ParameterError,
-                         TheoremNotApplicableError)
+from .exceptions import DimensionError, InputTypeError, NonFiniteError, ParameterError
 
 __all__ = []  # private module
 
@@ -140,16 +139,6 @@ def as_choice(value, name, choices):
     return value
 
 
-def as_gain(F, problem, name="F"):
-    """The estimator gain F as an (n*m0, m_y) float array for `problem`.
-
-    `problem` is checked first (:func:`as_problem`), so that a wrong problem
-    is reported as such and not as an AttributeError.
-    """
-    problem = as_problem(problem)
-    return as_matrix(F, name, shape=(problem.order, problem.m_y))
-
-
 def is_discrete_dt(dt):
     """Whether a python-control timebase is discrete: True or a positive number.
 
@@ -253,16 +242,6 @@ def as_str_choice(value, name, choices):
             f"{name} must be one of {', '.join(repr(c) for c in choices)} (a string); "
             f"got {type(value).__name__} {value!r}")
     return as_choice(value, name, choices)
-
-
-def as_problem(value, name="problem"):
-    """A :class:`hinf_tracking.TrackingProblem` (anything else: InputTypeError)."""
-    from .problem import TrackingProblem   # late import: problem imports this module
-
-    if not isinstance(value, TrackingProblem):
-        raise InputTypeError(
-            f"{name} must be a hinf_tracking.TrackingProblem, got {type(value).__name__}")
-    return value
 
 
 # -- numerical tolerances ------------------------------------------------------
@@ -416,24 +395,6 @@ def as_indices(value, name, count):
 
 
 # -- graphs and theorems -------------------------------------------------------
-
-def require_undirected(problem, what, hint=""):
-    """Raise :class:`TheoremNotApplicableError` unless the follower graph is undirected.
-
-    The one message for every entry point that relies on Theorem 1 (an
-    orthogonal diagonalisation of a symmetric D̆); `what` names the caller,
-    e.g. ``"NetworkClosedLoop.hinfnorm(method='modes')"``, and `hint` (optional)
-    says what to do instead.
-    """
-    problem = as_problem(problem)
-    if not problem.is_undirected:
-        raise TheoremNotApplicableError(
-            f"{what} needs an undirected follower graph: Theorem 1 decouples the "
-            "network through an orthogonal diagonalisation of D̆, which exists only "
-            "when D̆ is symmetric; this problem has directed follower links"
-            + (f". {hint}" if hint else ""))
-    return problem
-
 
 # -- matplotlib ----------------------------------------------------------------
 

@@ -24,7 +24,8 @@ import time
 
 import numpy as np
 
-from ._validation import as_positive_float, as_problem, require_undirected
+from ._validation import as_positive_float
+from .problem import as_problem, require_undirected
 from .exceptions import HinfTrackingError, InfeasibleError
 
 __all__ = ["design_auto", "SPECTRUM_MAX_ORDER", "THEOREM2_MAX_ORDER", "LMI_ROUTE_MAX_S"]

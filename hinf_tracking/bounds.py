@@ -81,7 +81,8 @@ import numpy as np
 import scipy.linalg as sla
 
 from ._threads import single_threaded_blas
-from ._validation import as_positive_float, as_problem, as_str_choice
+from ._validation import (as_positive_float, as_str_choice)
+from .problem import as_problem
 from .exceptions import (CertificateError, InfeasibleError, NotDetectableError,
                          InputTypeError, ParameterError)
 from .norms import hinfnorm_abcd

@@ -11,7 +11,8 @@ that fails any of these raises :class:`CertificateError`.
 import numpy as np
 
 from . import lmi
-from ._validation import as_gain, as_matrix, as_positive_float, as_problem, as_vector
+from ._validation import (as_matrix, as_positive_float, as_vector)
+from .problem import as_gain, as_problem
 from .exceptions import CertificateError, DimensionError, InputTypeError
 from .family import ModeFamily
 from .solvers import CHECK_MARGIN

@@ -24,8 +24,9 @@ import time
 
 import numpy as np
 
-from ._validation import (as_flag, as_gain, as_path, as_positive_float, as_positive_int,
-                          as_problem, as_shaped_array, as_str_choice)
+from ._validation import (as_flag, as_path, as_positive_float, as_positive_int, as_shaped_array,
+                          as_str_choice)
+from .problem import as_gain, as_problem
 from .exceptions import (HinfTrackingError, InfeasibleError, InputTypeError, ParameterError,
                          SpecError)
 

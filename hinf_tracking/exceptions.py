@@ -11,6 +11,10 @@ against the builtins keeps working::
         print(err)
 
 Messages name the argument, what was expected and what was got.
+
+Two warnings live here too: :class:`NotDetectableWarning` (a problem that no
+gain can stabilise was built) and :class:`NormOverflowWarning` (a finite H∞
+norm beyond the float range was returned as ``inf``).
 """
 
 __all__ = [
@@ -31,6 +35,7 @@ __all__ = [
     "NormComputationError",
     "SpecError",
     "NotDetectableWarning",
+    "NormOverflowWarning",
 ]
 
 
@@ -133,3 +138,7 @@ class NotDetectableWarning(UserWarning):
     bound will raise :class:`NotDetectableError`.  Building the problem is
     still allowed (to study it, or to simulate a given F).
     """
+
+
+class NormOverflowWarning(RuntimeWarning):
+    """The H∞ norm is finite but beyond the float range; ``inf`` is returned."""

@@ -27,8 +27,9 @@ import numbers
 
 import numpy as np
 
-from ._validation import (as_dt_value, as_flag, as_gain, as_nonneg_float, as_problem,
-                          as_progress, as_scalar, as_stability_tol, as_tol, as_vector)
+from ._validation import (as_dt_value, as_flag, as_nonneg_float, as_progress, as_scalar,
+                          as_stability_tol, as_tol, as_vector)
+from .problem import as_gain, as_problem
 from ._threads import small_dense
 from .exceptions import InputTypeError
 from .norms import RAW_PEAK_SHORTFALL, hinfnorm_abcd, raw_peak_abcd, unstable_fpeak

@@ -8,8 +8,9 @@ variables and for how complex λ (directed graphs) are realised.
 """
 
 
-from ._validation import (as_gain, as_nonneg_float, as_problem, as_progress, as_scalar,
-                          as_stability_tol, as_tol, as_vector)
+from ._validation import (as_nonneg_float, as_progress, as_scalar, as_stability_tol, as_tol,
+                          as_vector)
+from .problem import as_gain, as_problem
 from .family import PROGRESS_MIN_MODES, ModeFamily, unique_eigenvalues
 
 __all__ = ["mode_matrix", "decoupled_modes", "mode_norms", "norm_vs_lambda",

@@ -18,8 +18,8 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
-from ._validation import (as_gain, as_nonneg_float, as_problem, as_progress,
-                          as_stability_tol, as_str_choice, as_tol, require_undirected)
+from ._validation import (as_nonneg_float, as_progress, as_stability_tol, as_str_choice, as_tol)
+from .problem import as_gain, as_problem, require_undirected
 from .family import ModeFamily
 from .norms import hinfnorm_abcd, unstable_fpeak
 from .stability import STABLE

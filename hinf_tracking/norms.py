@@ -85,15 +85,11 @@ import scipy.linalg as sla
 from ._threads import small_dense
 from ._validation import (as_dt_value, as_stability_tol, as_tol, check_finite,
                           is_discrete_dt)
-from .exceptions import NormComputationError, NotLTIError, ParameterError, SolverNotInstalledError
+from .exceptions import (NormComputationError, NormOverflowWarning, NotLTIError, ParameterError,
+                         SolverNotInstalledError)
 from .stability import BOUNDARY, STABLE, UNSTABLE, is_stable, pole_classes
 
-__all__ = ["hinfnorm", "is_stable", "pole_classes", "STABLE", "BOUNDARY", "UNSTABLE",
-           "NormOverflowWarning"]
-
-
-class NormOverflowWarning(RuntimeWarning):
-    """The H∞ norm is finite but beyond the float range; ``inf`` is returned."""
+__all__ = ["hinfnorm", "is_stable", "pole_classes", "STABLE", "BOUNDARY", "UNSTABLE"]
 
 
 def _slycot(name):
@@ -181,42 +177,49 @@ def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability
                               polish)
 
 
-def _pow2(x):
-    """The power of two nearest ``x > 0`` (1 for 0): scaling by it is exact."""
+def _exponent(x):
+    """e with 2^e the power of two nearest ``x > 0`` (0 for 0): scaling by 2^e is exact."""
     if not x > 0:
-        return 1.0
+        return 0
     mantissa, exponent = math.frexp(float(x))       # x = mantissa 2^exponent, [0.5, 1)
-    return math.ldexp(1.0, exponent - (mantissa < 0.7071067811865476))
+    return exponent - int(mantissa < 0.7071067811865476)
+
+
+def _pow2(x):
+    """The power of two nearest ``x > 0`` (1 for 0)."""
+    return math.ldexp(1.0, _exponent(x))
 
 
 def _scaled(A, B, C, D, discrete):
-    """Two realisations of G, the norm's factor and the frequency's.
+    """Two realisations of G, the exponent of the norm's factor and the frequency's factor.
 
-    Continuous time: A, B divided by α (a change of time unit, frequencies x α).
     The states are balanced by SLICOT TB01ID (a diagonal similarity; it makes
     ``|B_i|`` and ``|C_i|`` of each state comparable, so that ``max|B| max|C|``
-    measures G and not the realisation's scaling), and then B, C, D are divided
-    by powers of two so that the balanced ones have largest entries about 1.
+    measures G and not the realisation's scaling).  Continuous time: A, B are
+    divided by α ≈ max|A_balanced| (a change of time unit, frequencies x α).
+    Then B, C, D are divided by powers of two (``np.ldexp``: exact, and no
+    intermediate product that could overflow) so that the balanced ones have
+    largest entries about 1.
 
-    Returns ``(balanced, plain, factor, alpha)``: AB13DD sees ``balanced``; the
-    polish and the fallback search evaluate σ_max on ``plain``, which differs
-    from the caller's realisation by powers of two only, so their values are
-    σ_max in the caller's own coordinates, to the bit.
+    Returns ``(balanced, plain, e, alpha)``, the norm being ``2^e`` times that of
+    the scaled G: AB13DD sees ``balanced``; the polish and the fallback search
+    evaluate σ_max on ``plain``, which differs from the caller's realisation by
+    powers of two only, so their values are σ_max in the caller's own
+    coordinates, to the bit.
     """
-    if not discrete:
-        alpha = _pow2(np.abs(A).max())
-        A, B = A / alpha, B / alpha
-    else:
-        alpha = 1.0
     Ab, Bb, Cb = _balanced(A, B, C)
-    sb, sc = _pow2(np.abs(Bb).max()), _pow2(np.abs(Cb).max())
-    sd = max(1.0, _pow2(np.abs(D).max() / sb / sc)) if D.size else 1.0
-    if sb == sc == sd == 1.0:
-        return (Ab, Bb, Cb, D), (A, B, C, D), 1.0, alpha
-    D = ((D / sb) / sc) / sd
-    balanced = (Ab, Bb / sb, Cb / (sc * sd), D)
-    plain = (A, B / sb, C / (sc * sd), D)
-    return balanced, plain, sb * sc * sd, alpha
+    alpha = 1.0 if discrete else _pow2(np.abs(Ab).max())
+    if alpha != 1.0:
+        A, B, Ab, Bb = A / alpha, B / alpha, Ab / alpha, Bb / alpha
+    eb, ec = _exponent(np.abs(Bb).max()), _exponent(np.abs(Cb).max())
+    dmax = float(np.abs(D).max()) if D.size else 0.0
+    ed = max(0, _exponent(math.ldexp(dmax, -eb - ec))) if dmax > 0 else 0
+    if eb == ec == ed == 0:
+        return (Ab, Bb, Cb, D), (A, B, C, D), 0, alpha
+    D = np.ldexp(D, -eb - ec - ed)
+    balanced = (Ab, np.ldexp(Bb, -eb), np.ldexp(Cb, -ec - ed), D)
+    plain = (A, np.ldexp(B, -eb), np.ldexp(C, -ec - ed), D)
+    return balanced, plain, eb + ec + ed, alpha
 
 
 def _balanced(A, B, C):
@@ -242,14 +245,14 @@ def _hinfnorm_abcd(A, B, C, D, discrete, dt, tol, stability_tol, check_stability
         return 0.0, 0.0
     if n == 0 or not np.any(B) or not np.any(C):
         return float(sla.svdvals(D)[0]), 0.0
-    balanced, (A, B, C, D), factor, alpha = _scaled(A, B, C, D, discrete)
+    balanced, (A, B, C, D), exponent, alpha = _scaled(A, B, C, D, discrete)
     gpeak, fpeak = _ab13dd(*balanced, discrete, tol)
     if not np.isfinite(gpeak):
         # stable by our rule but inside AB13DD's own boundary threshold
         gpeak, fpeak = _peak_search(A, B, C, D, discrete)
     elif polish and np.isfinite(fpeak):
         gpeak, fpeak = _polish(A, B, C, D, discrete, gpeak, fpeak)
-    return _unscaled(gpeak, fpeak, factor, alpha if not discrete else 1.0 / as_dt_value(dt))
+    return _unscaled(gpeak, fpeak, exponent, alpha if not discrete else 1.0 / as_dt_value(dt))
 
 
 def raw_peak_abcd(A, B, C, D, dt, tol=1e-10):
@@ -273,12 +276,18 @@ def raw_peak_abcd(A, B, C, D, dt, tol=1e-10):
     return float(gpeak), float(fpeak)
 
 
+#: AB13DD is never called with a tolerance below this: at 1e-12 (or 0) it was
+#: measured to return a local peak, up to 1 % low, on 2 of 300 random MIMO systems
+#: of orders 1-5 (none at 1e-10, where the same systems agree with a sweep)
+AB13DD_MIN_TOL = 1e-10
+
+
 def _ab13dd(A, B, C, D, discrete, tol):
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     jobd = "D" if np.any(D) else "Z"
     try:
         gpeak, fpeak = _slycot("ab13dd")("D" if discrete else "C", "I", "S", jobd, n, m, p,
-                                         A, np.eye(n), B, C, D, tol)
+                                         A, np.eye(n), B, C, D, max(tol, AB13DD_MIN_TOL))
     except Exception as exc:
         raise NormComputationError(
             f"SLICOT AB13DD did not converge on a stable system of order {n} "
@@ -286,13 +295,16 @@ def _ab13dd(A, B, C, D, discrete, tol):
     return float(gpeak), float(fpeak)
 
 
-def _unscaled(gpeak, fpeak, factor, frequency_factor):
-    """The norm and fpeak in the caller's units; inf with a warning past the float range."""
-    with np.errstate(over="ignore"):
-        norm = gpeak * factor
+def _unscaled(gpeak, fpeak, exponent, frequency_factor):
+    """The norm ``gpeak 2^exponent`` and fpeak in the caller's units; inf with a
+    :class:`NormOverflowWarning` past the float range."""
+    try:
+        norm = math.ldexp(gpeak, exponent) if np.isfinite(gpeak) else gpeak
+    except OverflowError:
+        norm = float("inf")
     if np.isinf(norm) and np.isfinite(gpeak):
         warnings.warn(f"the H-infinity norm is finite but beyond the float range "
-                      f"({gpeak:.6g} x {factor:.6g}); returning inf",
+                      f"({gpeak:.6g} x 2^{exponent}); returning inf",
                       NormOverflowWarning, stacklevel=4)
     if np.isfinite(fpeak):
         fpeak = fpeak * frequency_factor
@@ -455,10 +467,12 @@ def hinfnorm(sys, tol=1e-10, stability_tol=None):
         without states are allowed.  ``dt=None`` counts as continuous time
         (as in python-control).
     tol : float, optional
-        Relative accuracy passed to SLICOT AB13DD, ``0 <= tol < 1``.
+        Relative accuracy passed to SLICOT AB13DD, ``0 <= tol < 1``; values
+        below :data:`AB13DD_MIN_TOL` (1e-10) are raised to it (below it AB13DD
+        was measured to return a local peak).
     stability_tol : float or None, optional
-        None (default): the stability rule of the module docstring, decided
-        from each pole's own error bound.  A number: a fixed boundary band
+        None (default): the stability rule of :mod:`hinf_tracking.stability`
+        (the rounding-level pseudospectrum).  A number: a fixed boundary band
         (explicit override).
 
     Returns
@@ -477,16 +491,26 @@ def hinfnorm(sys, tol=1e-10, stability_tol=None):
     ------
     NotLTIError
         `sys` is not a StateSpace or TransferFunction.
+    NonFiniteError
+        NaN or inf in the system's matrices or coefficients (before any SLICOT
+        call, which could otherwise loop forever).
     InputTypeError
         `tol` or `stability_tol` is not a number (a str, a bool, None for `tol`).
     ParameterError
-        `tol` outside ``[0, 1)`` or a negative `stability_tol`.
+        `tol` outside ``[0, 1)``, a negative `stability_tol`, or a NaN,
+        infinite or negative ``dt``.
     NormComputationError
         AB13DD did not converge.
+
+    Warns
+    -----
+    NormOverflowWarning
+        The norm is finite but beyond the float range; ``inf`` is returned.
 
     See Also
     --------
     control.linfnorm : the L∞ norm, finite for unstable systems.
+    hinf_tracking.stability.stability_report : how the stability verdict was reached.
 
     References
     ----------
@@ -505,6 +529,8 @@ def hinfnorm(sys, tol=1e-10, stability_tol=None):
     inf
     >>> norm, _ = ht.hinfnorm(ct.ss(1 - 1e-9, 1, 1, 0, True))  # stable, 1e-9 inside
     >>> round(norm * 1e-9, 6)                                  # 1/(1 - a) = 1e9
+    1.0
+    >>> ht.hinfnorm(ct.tf(1, [1, 2, 1]))[0]     # 1/(s+1)^2: a defective pole far inside
     1.0
     """
     check_tol(tol)

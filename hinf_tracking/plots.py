@@ -33,9 +33,10 @@ import weakref
 
 import numpy as np
 
-from ._validation import (as_axes, as_axes_array, as_dt, as_dt_value, as_flag,
-                          as_frequencies, as_gain, as_indices, as_int_in_range,
-                          as_positive_float, as_positive_int, as_problem, as_str_choice)
+from ._validation import (as_axes, as_axes_array, as_dt, as_dt_value, as_flag, as_frequencies,
+                          as_indices, as_int_in_range, as_positive_float, as_positive_int,
+                          as_str_choice)
+from .problem import as_gain, as_problem
 from .exceptions import DimensionError, InputTypeError
 from .modes import decoupled_modes, mode_norms, norm_vs_lambda
 

@@ -20,10 +20,11 @@ import scipy.sparse as sp
 
 from . import topology
 from ._validation import as_dt, as_matrix, as_positive_float, as_positive_int, as_square
-from .exceptions import DimensionError, InputTypeError, NotDetectableWarning
+from .exceptions import (DimensionError, InputTypeError, NotDetectableWarning,
+                         TheoremNotApplicableError)
 from .stability import is_detectable
 
-__all__ = ["TrackingProblem"]
+__all__ = ["TrackingProblem", "as_problem", "as_gain", "require_undirected"]
 
 
 _KEEP = object()   # sentinel of TrackingProblem.replace: "keep this problem's value"
@@ -282,3 +283,41 @@ class TrackingProblem:
         return (f"TrackingProblem(n={self.n}, m0={self.m0}, N={self.N}, m_y={self.m_y}, "
                 f"m_w={self.m_w}, p={self.p}, h={self.h}, kappa={self.kappa:.6g}, "
                 f"{graph} {kind} graph, dt={self.dt})")
+
+
+# -- the problem-aware argument checks (here, so that _validation stays a leaf) --
+
+def as_problem(value, name="problem"):
+    """A :class:`hinf_tracking.TrackingProblem` (anything else: InputTypeError)."""
+    if not isinstance(value, TrackingProblem):
+        raise InputTypeError(
+            f"{name} must be a hinf_tracking.TrackingProblem, got {type(value).__name__}")
+    return value
+
+
+def as_gain(F, problem, name="F"):
+    """The estimator gain F as an (n*m0, m_y) float array for `problem`.
+
+    `problem` is checked first (:func:`as_problem`), so that a wrong problem
+    is reported as such and not as an AttributeError.
+    """
+    problem = as_problem(problem)
+    return as_matrix(F, name, shape=(problem.order, problem.m_y))
+
+
+def require_undirected(problem, what, hint=""):
+    """Raise :class:`TheoremNotApplicableError` unless the follower graph is undirected.
+
+    The one message for every entry point that relies on Theorem 1 (an
+    orthogonal diagonalisation of a symmetric D̆); `what` names the caller,
+    e.g. ``"NetworkClosedLoop.hinfnorm(method='modes')"``, and `hint` (optional)
+    says what to do instead.
+    """
+    problem = as_problem(problem)
+    if not problem.is_undirected:
+        raise TheoremNotApplicableError(
+            f"{what} needs an undirected follower graph: Theorem 1 decouples the "
+            "network through an orthogonal diagonalisation of D̆, which exists only "
+            "when D̆ is symmetric; this problem has directed follower links"
+            + (f". {hint}" if hint else ""))
+    return problem

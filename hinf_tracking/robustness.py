@@ -49,7 +49,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import topology
-from ._validation import as_flag, as_gain, as_positive_float, as_positive_int, as_problem
+from ._validation import (as_flag, as_positive_float, as_positive_int)
+from .problem import as_gain, as_problem
 from .exceptions import InputTypeError, ParameterError
 
 __all__ = ["link_failures", "LinkFailures", "graph_links", "remove_links",

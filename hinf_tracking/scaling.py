@@ -32,7 +32,7 @@ failure raises :class:`CertificateError`, never a wrong design.
 import numpy as np
 import scipy.linalg as sla
 
-from ._validation import as_problem
+from .problem import as_problem
 from .certificates import mode_certificate
 from .design import Candidate, design_from
 from .exceptions import CertificateError, ParameterError

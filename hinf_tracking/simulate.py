@@ -54,8 +54,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import topology as _topology
-from ._validation import (as_flag, as_gain, as_nonneg_int, as_positive_float,
-                          as_problem, as_shaped_array, as_str_choice)
+from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_shaped_array,
+                          as_str_choice)
+from .problem import as_gain, as_problem
 from .exceptions import (DimensionError, HinfTrackingError, InputTypeError,
                          ParameterError, SpanningTreeError)
 

@@ -56,8 +56,8 @@ import time
 import numpy as np
 
 from ._spectrum_sources import _source
-from ._validation import (as_positive_float, as_positive_int, as_problem, as_progress,
-                          require_undirected)
+from ._validation import (as_positive_float, as_positive_int, as_progress)
+from .problem import as_problem, require_undirected
 from .exceptions import InputTypeError, NormComputationError, ParameterError
 
 __all__ = ["network_norm", "NetworkNorm", "InexactNormError", "spectrum_route",

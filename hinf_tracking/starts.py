@@ -41,8 +41,9 @@ import numpy as np
 import scipy.linalg as sla
 
 from ._threads import single_threaded_blas
-from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int,
-                          as_problem, as_scalar, as_vector, require_undirected)
+from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int, as_scalar,
+                          as_vector)
+from .problem import as_problem, require_undirected
 from .exceptions import DimensionError, InfeasibleError, NotDetectableError, ParameterError
 from .family import ModeFamily
 

@@ -57,8 +57,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validation import (as_flag, as_gain, as_nonneg_int, as_positive_float,
-                          as_positive_int, as_str_choice)
+from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int,
+                          as_str_choice)
+from .problem import as_gain
 from .exceptions import InputTypeError, ParameterError
 
 __all__ = ["run_study", "load_study", "case_id", "random_failure_case",

@@ -75,7 +75,8 @@ from types import MappingProxyType
 import numpy as np
 
 from . import lmi
-from ._validation import as_choice, as_gain, as_positive_float, as_problem
+from ._validation import (as_choice, as_positive_float)
+from .problem import as_gain, as_problem
 from .design import Candidate
 from .exceptions import (CertificateError, DimensionError, InfeasibleError,
                          InputTypeError, ParameterError)

@@ -95,8 +95,8 @@ import time
 import numpy as np
 
 from . import lmi
-from ._validation import (as_flag, as_gain, as_int_in_range, as_positive_float, as_problem,
-                          as_scalar, as_str_choice, require_undirected)
+from ._validation import (as_flag, as_int_in_range, as_positive_float, as_scalar, as_str_choice)
+from .problem import as_gain, as_problem, require_undirected
 from .certificates import HINT, certify_spectrum, certify_theorem2, mode_certificate
 from .design import Candidate, Design, design_from
 from .exceptions import (CertificateError, InfeasibleError, InputTypeError,

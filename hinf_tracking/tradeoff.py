@@ -14,7 +14,8 @@ import time
 
 import numpy as np
 
-from ._validation import as_choice, as_flag, as_positive_float, as_problem, as_real_array
+from ._validation import (as_choice, as_flag, as_positive_float, as_real_array)
+from .problem import as_problem
 from .exceptions import InfeasibleError, ParameterError
 
 __all__ = ["tradeoff", "smallest_radius", "COLUMNS", "TUNE_COLUMNS"]

@@ -46,8 +46,8 @@ import scipy.optimize as opt
 import numbers
 
 from ._threads import single_threaded_blas
-from ._validation import (as_flag, as_gain, as_nonneg_int, as_positive_float,
-                          as_positive_int, as_problem, as_tol, require_undirected)
+from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int, as_tol)
+from .problem import as_gain, as_problem, require_undirected
 from .exceptions import (HinfTrackingError, InfeasibleError, InputTypeError,
                          NotDetectableError, ParameterError)
 from .family import ModeFamily

@@ -19,7 +19,7 @@ PRELUDE = """
 import warnings
 import numpy as np, control as ct, hinf_tracking as ht
 from hinf_tracking.exceptions import NonFiniteError, ParameterError
-from hinf_tracking.norms import NormOverflowWarning
+from hinf_tracking.exceptions import NormOverflowWarning
 def expect(exc, fn):
     try:
         fn()

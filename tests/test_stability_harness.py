@@ -141,7 +141,7 @@ def systems(draw, families=tuple(FAMILIES)):
 def _ab13dd(A, B, C, D, discrete):
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     return ab13dd("D" if discrete else "C", "I", "S", "D" if np.any(D) else "Z", n, m, p,
-                  A, np.eye(n), B, C, D, 1e-12)[0]
+                  A, np.eye(n), B, C, D, 1e-10)[0]     # (below 1e-10 AB13DD can miss)
 
 
 def _sweep(A, B, C, D, discrete):
