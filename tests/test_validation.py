@@ -22,6 +22,7 @@ import scipy.sparse as sp  # noqa: E402
 
 import hinf_tracking as ht  # noqa: E402
 from hinf_tracking import _validation as v  # noqa: E402
+from hinf_tracking import problem as problem_checks  # noqa: E402  (the problem-aware checks)
 from hinf_tracking import (bounds, certificates, cli, plots, robustness,  # noqa: E402
                            spec, spectral_norm, starts, study, switching, topology)
 from hinf_tracking.exceptions import (DimensionError, GraphError, HinfTrackingError,  # noqa: E402
@@ -453,7 +454,7 @@ ROWS = [
      "k must be a positive integer, got 0"),
     ("as_tol numpy bool", lambda: v.as_tol(np.bool_(False)), InputTypeError,
      "tol must be a number in [0, 1)"),
-    ("require_undirected", lambda: v.require_undirected(DIRECTED, "this function"),
+    ("require_undirected", lambda: problem_checks.require_undirected(DIRECTED, "this function"),
      TheoremNotApplicableError,
      "this function needs an undirected follower graph: Theorem 1 decouples"),
     # -- modules owned elsewhere: what exists ----------------------------------------------
@@ -901,8 +902,8 @@ def test_one_message_for_an_undirected_graph_in_these_modules():
     with pytest.raises(TheoremNotApplicableError) as a:
         ht.NetworkClosedLoop(DIRECTED, F).hinfnorm("modes")
     with pytest.raises(TheoremNotApplicableError) as b:
-        v.require_undirected(DIRECTED, "NetworkClosedLoop.hinfnorm(method='modes')",
-                             hint="the largest mode norm is not the network norm; use "
-                                  "method='direct' (or 'auto')")
+        problem_checks.require_undirected(
+            DIRECTED, "NetworkClosedLoop.hinfnorm(method='modes')",
+            hint="the largest mode norm is not the network norm; use method='direct' (or 'auto')")
     assert str(a.value) == str(b.value)
-    assert v.require_undirected(PROB, "x") is PROB
+    assert problem_checks.require_undirected(PROB, "x") is PROB
