@@ -156,11 +156,10 @@ def _eigen_residuals(A, ev, X):
 
 
 def _bauer_fike(X, Y, res, level):
-    """One radius for all poles: ``‖P‖_2 <= ‖Y‖_F (level ‖X‖_F + ‖R‖_F)``."""
-    with np.errstate(invalid="ignore", over="ignore"):
-        r = np.linalg.norm(Y, axis=(-2, -1)) * (
-            level * np.linalg.norm(X, axis=(-2, -1)) + np.linalg.norm(res, axis=-1))
-    return np.where(np.isfinite(r), r, np.inf)
+    """One radius for all poles: ``‖P‖_2 <= ‖Y‖_F (level ‖X‖_F + ‖R‖_F)``; NaN (from a
+    singular X) compares false, so it decides nothing.  (Unit columns: ‖X‖_F = √n.)"""
+    return np.linalg.norm(Y, axis=(-2, -1)) * (
+        level * np.sqrt(X.shape[-1]) + np.linalg.norm(res, axis=-1))
 
 
 def _gershgorin(ev, Y, res, level):
@@ -204,15 +203,23 @@ def _screen(A, discrete):
     if A.ndim == 2:
         ev, signed, decided = _screen(A[None], discrete)
         return ev[0], signed[0], bool(decided[0])
+    with np.errstate(invalid="ignore", over="ignore"):
+        return _screen_stack(A, discrete)
+
+
+def _screen_stack(A, discrete):
     ev, X = np.linalg.eig(A)
     signed = _distance(ev, discrete)
     dist = np.abs(signed)
-    level = rounding_level(A)
     X, Y, res = _eigen_residuals(A, ev, X)
-    decided = np.all(dist > _bauer_fike(X, Y, res, level)[..., None], axis=-1)
+    # Bauer–Fike at the level of ‖A‖_F >= ‖A‖_2 (no SVD): a larger level only
+    # widens the discs, so passing it passes δ itself
+    upper = ROUNDING_FACTOR * EPS * np.linalg.norm(A, axis=(-2, -1))
+    decided = np.all(dist > _bauer_fike(X, Y, res, upper)[..., None], axis=-1)
     if not np.all(decided):
         left = ~decided
-        rows, iso = _gershgorin(ev[left], Y[left], res[left], level[left])
+        level = rounding_level(A[left])
+        rows, iso = _gershgorin(ev[left], Y[left], res[left], level)
         decided[left] = np.all(dist[left] > rows, axis=-1) | np.all(dist[left] > iso, axis=-1)
     return ev, signed, decided
 
@@ -436,7 +443,8 @@ def pole_classes(A, discrete, stability_tol=None):
     if tol is not None:
         return _band_classes(A, discrete, tol)
     if A.ndim == 2:
-        return _judge_matrix(A, discrete)[:2]
+        ev, dist, decided = _screen(A, discrete)     # most matrices: decided at once
+        return (ev.astype(complex), _by_sign(dist)) if decided else _judge_matrix(A, discrete)[:2]
     ev, dist, decided = _screen(A, discrete)
     ev = ev.astype(complex)
     classes = _by_sign(dist)
