@@ -12,9 +12,10 @@ only).  Private module; the arguments are in the docstring of
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from ._lanczos import (_EPS, _SEED, _Bar, _gamma, _gershgorin, _inf_norm, _kahan, _m_matrix,
+from ._lanczos import (_EPS, _SEED, _gamma, _gershgorin, _inf_norm, _kahan, _m_matrix,
                        _operator, _rayleigh_lower, _rayleigh_ritz, _start_vector)
 from ._ldl import _Ldl
+from ._progress import progress_bar
 from ._spectrum_types import BlockInfo, Enclosure
 from ._threads import single_threaded_blas
 from .exceptions import ParameterError
@@ -200,7 +201,7 @@ class _SparseBlock:
         (their residuals are checked by the caller, so nothing is assumed)."""
         n = self.size
         k = min(k, n - 2)
-        with _Bar(self.progress, desc="shift-invert Lanczos", unit="solve") as bar:
+        with progress_bar(self.progress, desc="shift-invert Lanczos", unit="solve") as bar:
             s = self._factor_near(sigma)
             op = self._inverse_operator(s, bar)
             ncv = min(n - 1, max(_NCV_FACTOR * k + 1, 20))
@@ -232,7 +233,7 @@ class _SparseBlock:
         """
         n = self.size
         for tol, restarts in _EXTREME_TRIES:
-            with _Bar(self.progress, desc="shift-invert Lanczos (end)", unit="solve") as bar:
+            with progress_bar(self.progress, desc="shift-invert Lanczos (end)", unit="solve") as bar:
                 s = self._factor_near(sigma)
                 op = self._inverse_operator(s, bar)
                 try:
@@ -248,7 +249,7 @@ class _SparseBlock:
     def _lanczos(self, k, which):
         n = self.size
         k = min(k, n - 2)
-        with _Bar(self.progress, desc=f"Lanczos ({which})", unit="matvec") as bar:
+        with progress_bar(self.progress, desc=f"Lanczos ({which})", unit="matvec") as bar:
             lam, X = spla.eigsh(_operator(self.D, bar), k=k, which=which,
                                 v0=_start_vector(n, positive=(which == "LA")),
                                 ncv=min(n - 1, max(2 * k + 1, 40)), tol=0.0,
@@ -518,7 +519,7 @@ class _SparseBlock:
         p_min = float(np.min(np.polynomial.chebyshev.chebval(grid, coef)))
         D = self.D
 
-        with _Bar(self.progress, desc="Chebyshev filter", unit="matvec") as bar:
+        with progress_bar(self.progress, desc="Chebyshev filter", unit="matvec") as bar:
             def apply(x):
                 t_prev = x
                 t_cur = (D @ x - centre * x) / half

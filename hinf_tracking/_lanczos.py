@@ -2,57 +2,21 @@
 
 Lanczos starting vectors, Rayleigh-Ritz with Kahan's residual bound and a
 rounding allowance, ∞-norms, Gershgorin bounds, the reverse Cuthill-McKee
-envelope of a block, ``M = κ (I - D̆)``, and the tqdm progress bars of the
-long phases.  The machine epsilon ``_EPS`` and the seed ``_SEED`` of every
+envelope of a block and ``M = κ (I - D̆)`` (the progress bars are
+``_progress``'s).  The machine epsilon ``_EPS`` and the seed ``_SEED`` of every
 starting vector are defined here once (``_blocks`` imports both, ``spectrum``
 ``_EPS``).
 """
-
-import sys
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
-from .exceptions import InputTypeError
-
 __all__ = []  # private module
 
 _EPS = np.finfo(float).eps
 _SEED = 20130101            # fixed starting vectors: reproducible answers
-
-
-def _want_progress(progress):
-    if progress is None:
-        return bool(getattr(sys.stderr, "isatty", lambda: False)())
-    if not isinstance(progress, bool):
-        raise InputTypeError(f"progress must be None, True or False, got {progress!r}")
-    return progress
-
-
-class _Bar:
-    """A tqdm bar, or nothing."""
-
-    def __init__(self, enabled, **kw):
-        self.bar = None
-        if enabled:
-            from tqdm.auto import tqdm
-            self.bar = tqdm(file=sys.stderr, leave=False, **kw)
-
-    def update(self, k=1):
-        if self.bar is not None:
-            self.bar.update(k)
-
-    def close(self):
-        if self.bar is not None:
-            self.bar.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
 
 def _gamma(k):

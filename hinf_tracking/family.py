@@ -30,6 +30,7 @@ import numpy as np
 from ._validation import (as_dt_value, as_flag, as_nonneg_float, as_progress, as_scalar,
                           as_stability_tol, as_tol, as_vector)
 from .problem import as_gain, as_problem
+from ._progress import progress_iter
 from ._threads import small_dense
 from .exceptions import InputTypeError
 from .norms import RAW_PEAK_SHORTFALL, hinfnorm_abcd, raw_peak_abcd, unstable_fpeak
@@ -83,12 +84,8 @@ def unique_eigenvalues(eigenvalues, rtol=1e-12):
 
 
 def _progress(iterable, total, progress, desc="mode norms"):
-    if progress is False or (progress is None and total <= PROGRESS_MIN_MODES):
-        return iterable
-    from tqdm.auto import tqdm
-
-    return tqdm(iterable, total=total, desc=desc, unit="mode",
-                disable=None if progress is None else False)
+    return progress_iter(iterable, progress, total=total, threshold=PROGRESS_MIN_MODES,
+                         desc=desc, unit="mode")
 
 
 def _realify(A, B, C):

@@ -49,6 +49,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import topology
+from ._progress import progress_iter
 from ._validation import (as_flag, as_positive_float, as_positive_int)
 from .problem import as_gain, as_problem
 from .exceptions import InputTypeError, ParameterError
@@ -100,12 +101,8 @@ def _python_seed(seed):
 
 
 def _progress(iterable, total, progress, desc):
-    if progress is False or (progress is None and total <= PROGRESS_MIN_FAILURES):
-        return iterable
-    from tqdm.auto import tqdm
-
-    return tqdm(iterable, total=total, desc=desc, unit="failure",
-                disable=None if progress is None else False)
+    return progress_iter(iterable, progress, total=total, threshold=PROGRESS_MIN_FAILURES,
+                         desc=desc, unit="failure")
 
 
 def _unrank_combination(rank, n, k):

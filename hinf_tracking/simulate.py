@@ -47,13 +47,13 @@ loaded 2-core box).  For large runs set ``OPENBLAS_NUM_THREADS=1`` (or use
 ``threadpoolctl``) around the call.
 """
 
-import sys
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 
 from . import topology as _topology
+from ._progress import progress_iter, wants_bar
 from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_shaped_array,
                           as_str_choice)
 from .problem import as_gain, as_problem
@@ -495,13 +495,9 @@ def _operator(adj, kappa):
 
 
 def _steps_iter(steps, nf, progress):
-    if progress is False or (progress is None and nf * steps <= PROGRESS_MIN_WORK):
+    if not wants_bar(progress, nf * steps, PROGRESS_MIN_WORK):     # the work is N x steps
         return range(steps)
-    from tqdm.auto import tqdm
-
-    disable = None if progress is None else False   # None: only on a terminal
-    return tqdm(range(steps), total=steps, desc="simulate", unit="step",
-                disable=disable, file=sys.stderr)
+    return progress_iter(range(steps), True, total=steps, desc="simulate", unit="step")
 
 
 def simulate(problem, F, steps, theta0, x0=None, z0=None, disturbance=None,

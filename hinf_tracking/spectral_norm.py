@@ -56,6 +56,7 @@ import time
 import numpy as np
 
 from ._spectrum_sources import _source
+from ._progress import progress_bar
 from ._validation import (as_positive_float, as_positive_int, as_progress)
 from .problem import as_problem, require_undirected
 from .exceptions import InputTypeError, NormComputationError, ParameterError
@@ -435,12 +436,9 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     # most promising first
     heap = [(-np.inf, lo, hi, np.nan)]
     examined = 0
-    bar = None
-    if progress or (progress is None and src.route == "matvec"):
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=None, desc="network norm: intervals", unit="interval",
-                   disable=None if progress is None else False)
+    # None: a bar on the matvec route only (the factor route is quick), on a terminal
+    bar = progress_bar(False if progress is None and src.route != "matvec" else progress,
+                       desc="network norm: intervals", unit="interval")
     cost = {"count": [0.0, 1], "sup": [0.0, 1]}    # [seconds, calls] of each test
 
     def timed_count(a, b):
@@ -455,8 +453,7 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
             break
         _, a, b, parent = heapq.heappop(heap)
         examined += 1
-        if bar is not None:
-            bar.update()
+        bar.update()
         # the cheaper of the two exclusion tests first: a count (one
         # factorisation per new end point) or the sup bound (four norms);
         # their costs are measured as the search goes
@@ -530,8 +527,7 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
         key = -sup if np.isfinite(sup) else -np.inf
         heapq.heappush(heap, (key, a, c, source))
         heapq.heappush(heap, (key, c, b, source))
-    if bar is not None:
-        bar.close()
+    bar.close()
     searched = _search_windows(to_search, best_low)
     for a, b in searched:
         # no counts: Lanczos looks for eigenvalues where g exceeds what is

@@ -97,10 +97,11 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 
 from ._blocks import _DenseBlocks, _SparseBlock
-from ._lanczos import _EPS, _Bar, _envelope, _inf_norm, _m_matrix, _rows, _want_progress
+from ._lanczos import _EPS, _envelope, _inf_norm, _m_matrix, _rows
 from ._ldl import _Ldl
+from ._progress import progress_bar, wants_bar
 from ._spectrum_types import BlockInfo, Enclosure, Inertia, WindowEigenvalues
-from ._validation import (as_choice, as_positive_float, as_positive_int, as_square,
+from ._validation import (as_choice, as_positive_float, as_positive_int, as_progress, as_square,
                           check_finite)
 from .exceptions import DimensionError, InputTypeError, ParameterError
 from .topology import BANDED_EIG_MAX_BANDWIDTH, d_breve, kappa0
@@ -208,7 +209,7 @@ class BreveSpectrum:
         flop_budget = as_positive_float(flop_budget, "flop_budget")
         if route is not None:
             as_choice(route, "route", ("dense", "factor", "matvec"))
-        self._progress = _want_progress(progress)
+        self._progress = wants_bar(as_progress(progress))
         mat = self._check_matrix(D_breve)
         self.n = mat.shape[0]
         is_dense = not sp.issparse(mat)
@@ -242,7 +243,7 @@ class BreveSpectrum:
                 dense_errs.append(np.full(single.size, 0.0))
                 dense_count += single.size
             multi = np.flatnonzero(sizes > 1)
-            with _Bar(self._progress and multi.size > 50, total=int(multi.size),
+            with progress_bar(bool(self._progress and multi.size > 50), total=int(multi.size),
                       desc="components", unit="block") as bar:
                 for k in multi:
                     s0, s1 = starts[k], starts[k + 1]

@@ -57,6 +57,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._progress import progress_bar
 from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int,
                           as_str_choice)
 from .problem import as_gain
@@ -565,19 +566,14 @@ def run_study(fn, cases, *, scheduler=None, out=None, resume=True, progress=None
                     stacklevel=2)
     todo = [(k, ids[k], cases[k]) for k in range(len(cases)) if records[k] is None]
 
-    bar = None
-    if progress is not False and todo:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=len(cases), initial=len(cases) - len(todo), desc="study",
-                   unit="case", disable=None if progress is None else False)
+    bar = progress_bar(progress if todo else False, total=len(cases),
+                       initial=len(cases) - len(todo), desc="study", unit="case")
 
     def on_result(pos, record):
         records[pos] = record
         if path is not None:
             _write_part(path, ids[pos], cases[pos], record, name)
-        if bar is not None:
-            bar.update(1)
+        bar.update(1)
 
     try:
         if todo and scheduler == "serial":
@@ -588,8 +584,7 @@ def run_study(fn, cases, *, scheduler=None, out=None, resume=True, progress=None
                 client = _open_client(scheduler, n_workers, retries, stack)
                 _run_dask(client, fn, todo, retries, on_result)
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
     return _frame(cases, ids, records)
 
 
