@@ -49,6 +49,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import topology
+from ._optional import require
 from ._progress import progress_iter
 from ._validation import (as_flag, as_positive_float, as_positive_int)
 from .problem import as_gain, as_problem
@@ -438,8 +439,7 @@ def link_failures(problem, F, k=1, *, budget=None, seed=None, include_pinning=Tr
     >>> res.table["unreachable"].tolist()
     [(1, 2), (3, 4), (2,), (4,)]
     """
-    import pandas as pd
-
+    pd = require("link_failures", "study", "pandas")
     from .network import NetworkClosedLoop
 
     problem = as_problem(problem)

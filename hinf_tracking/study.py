@@ -57,6 +57,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._optional import require
 from ._progress import progress_bar
 from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int,
                           as_str_choice)
@@ -507,6 +508,9 @@ def run_study(fn, cases, *, scheduler=None, out=None, resume=True, progress=None
         Duplicate cases; a reserved column name (``case_id``, ``status``,
         ``error``) in a case; an unknown scheduler name; `n_workers` with a
         cluster that is not started here; `out` an existing file.
+    SolverNotInstalledError
+        dask[distributed], pandas or pyarrow is not installed (they come with
+        ``pip install 'hinf_tracking[study]'``).
 
     Notes
     -----
@@ -537,6 +541,7 @@ def run_study(fn, cases, *, scheduler=None, out=None, resume=True, progress=None
     """
     if not callable(fn):
         raise InputTypeError(f"fn must be callable, got {type(fn).__name__}")
+    require("run_study", "study", "pandas", "pyarrow", "dask", "distributed")
     cases, ids = _check_cases(cases)
     scheduler, n_workers = _check_scheduler(scheduler, n_workers)
     path = _check_out(out)

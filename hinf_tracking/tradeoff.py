@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+from ._optional import require
 from ._validation import (as_choice, as_flag, as_positive_float, as_real_array)
 from .problem import as_problem
 from .exceptions import InfeasibleError, ParameterError
@@ -88,8 +89,7 @@ def tradeoff(problem, radii, method="spectrum", tune=True, *, solver="cvxopt", r
     >>> bool(df["spectral_radius"].iloc[1] <= 0.97)
     True
     """
-    import pandas as pd
-
+    pd = require("tradeoff", "study", "pandas")
     from .synthesis import synthesize
     from .tuning import tune as tune_gain
 
