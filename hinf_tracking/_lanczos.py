@@ -13,9 +13,10 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
+from ._constants import EPS as _EPS
+
 __all__ = []  # private module
 
-_EPS = np.finfo(float).eps
 _SEED = 20130101            # fixed starting vectors: reproducible answers
 
 

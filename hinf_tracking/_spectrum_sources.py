@@ -9,9 +9,9 @@ quadratic (Kato-Temple) sharpening of the error bounds of complete windows.
 
 import numpy as np
 
-__all__ = []  # private module
+from ._constants import EPS as _EPS
 
-_EPS = float(np.finfo(float).eps)
+__all__ = []  # private module
 
 
 class _KnownSpectrum:

@@ -80,6 +80,8 @@ from types import MappingProxyType
 import numpy as np
 import scipy.linalg as sla
 
+from ._constants import EPS, GAMMA_RTOL
+from ._riccati import kalman_gain
 from ._threads import single_threaded_blas
 from ._validation import (as_positive_float, as_str_choice)
 from .problem import as_problem
@@ -162,7 +164,7 @@ def _row_basis(Ct):
     row rank.
     """
     U, s, Vt = np.linalg.svd(Ct, full_matrices=False)
-    tol = max(Ct.shape) * np.finfo(float).eps * (s[0] if s.size else 0.0)
+    tol = max(Ct.shape) * EPS * (s[0] if s.size else 0.0)
     k = int(np.sum(s > tol))
     if k == Ct.shape[0]:
         return Ct, np.eye(Ct.shape[0])
@@ -337,7 +339,7 @@ def _probe(A, B, Ct, C, gamma, regular, verify=True):
         out.update(status="feasible", reason="", L=L, norm=float(gamma))
         return out
     norm = hinfnorm_abcd(A - L @ Ct, B, C, np.zeros((p, B.shape[1])), True)[0]
-    if not norm < gamma * (1 + 1e-9):
+    if not norm < gamma * (1 + GAMMA_RTOL):
         out.update(status="inconclusive",
                    reason=f"Riccati test passed but the central gain's exact norm is "
                           f"{norm:.6g}")
@@ -348,12 +350,10 @@ def _probe(A, B, Ct, C, gamma, regular, verify=True):
 
 def _kalman_norm(A, B, Ct, C):
     """Exact norm of the closed loop with a unit-covariance Kalman gain."""
-    n = A.shape[0]
     try:
-        X = sla.solve_discrete_are(A.T, Ct.T, np.eye(n), np.eye(Ct.shape[0]))
+        L, _ = kalman_gain(A, Ct)
     except (ValueError, sla.LinAlgError):
         return np.inf
-    L = A @ X @ Ct.T @ np.linalg.inv(Ct @ X @ Ct.T + np.eye(Ct.shape[0]))
     return hinfnorm_abcd(A - L @ Ct, B, C, np.zeros((C.shape[0], B.shape[1])), True)[0]
 
 
@@ -388,7 +388,7 @@ def _bisect(A, B, Ct, C, regular, rtol, hi_hint=None, verify=True):
         hi *= 4.0
     if best is None:
         return None, proved, history
-    hi = best["norm"] * (1 + 1e-9) if best["norm"] > lo else hi
+    hi = best["norm"] * (1 + GAMMA_RTOL) if best["norm"] > lo else hi
     if lo <= 0:
         g = hi / 4.0
         for _ in range(20):
@@ -409,7 +409,7 @@ def _bisect(A, B, Ct, C, regular, rtol, hi_hint=None, verify=True):
         if res["status"] == "feasible":
             if res["norm"] < best["norm"]:
                 best = res
-            hi = min(mid, res["norm"] * (1 + 1e-9))
+            hi = min(mid, res["norm"] * (1 + GAMMA_RTOL))
         else:
             if res["proof"]:
                 proved = max(proved, mid)
@@ -655,14 +655,14 @@ def single_mode_lower_bound(problem, method="riccati", *, radius=1.0, rtol=1e-4,
         if norm < upper:
             upper, L = norm, Ll
             details["spectral_radius"] = info["lmi_spectral_radius"]
-    if lower > upper * (1 + 1e-9) and details.get("markov_bound", 0.0) <= upper:
+    if lower > upper * (1 + GAMMA_RTOL) and details.get("markov_bound", 0.0) <= upper:
         # a Riccati "proof" above the exact norm of a computed gain is refuted by
         # that gain: the pencil of this problem is numerically unreliable (e.g.
         # many clustered near-circle eigenvalues), so none of its proofs is kept
         details["proofs_discarded"] = (
             f"Riccati proof at {lower:.6g} contradicts the exact norm {upper:.6g}")
         lower = details["markov_bound"]
-    if lower > upper * (1 + 1e-9):
+    if lower > upper * (1 + GAMMA_RTOL):
         raise CertificateError(
             f"inconsistent bracket: the proved lower bound {lower:.10g} exceeds the exact "
             f"norm {upper:.10g} of a computed gain", status="bracket check failed",
@@ -688,9 +688,7 @@ def _detectable(problem, radius):
 def _stabilising_gain(problem, radius):
     A = problem.leader_A / radius
     Cb, W = _row_basis(problem.C_tilde)
-    X = sla.solve_discrete_are(A.T, Cb.T, np.eye(problem.order), np.eye(Cb.shape[0]))
-    L = A @ X @ Cb.T @ np.linalg.inv(Cb @ X @ Cb.T + np.eye(Cb.shape[0]))
-    return radius * L @ W
+    return radius * kalman_gain(A, Cb)[0] @ W
 
 
 @single_threaded_blas

@@ -11,6 +11,7 @@ that fails any of these raises :class:`CertificateError`.
 import numpy as np
 
 from . import lmi
+from ._constants import GAMMA_RTOL
 from ._validation import (as_matrix, as_positive_float, as_vector)
 from .problem import as_gain, as_problem
 from .exceptions import CertificateError, DimensionError, InputTypeError
@@ -49,7 +50,7 @@ def mode_certificate(problem, F, gamma):
     if not np.all(np.isfinite(norms)):
         raise CertificateError("a decoupled mode is not Schur stable with this F",
                                status="mode check failed", hint=HINT)
-    if np.max(norms) > gamma * (1 + 1e-9):
+    if np.max(norms) > gamma * (1 + GAMMA_RTOL):
         raise CertificateError(
             f"the largest mode norm {np.max(norms):.6g} exceeds the certified "
             f"gamma {gamma:.6g}", status="mode check failed", hint=HINT)

@@ -30,6 +30,7 @@ import numpy as np
 from ._validation import (as_dt_value, as_flag, as_nonneg_float, as_progress, as_scalar,
                           as_stability_tol, as_tol, as_vector)
 from .problem import as_gain, as_problem
+from ._constants import EPS
 from ._progress import progress_iter
 from ._threads import small_dense
 from .exceptions import InputTypeError
@@ -443,7 +444,7 @@ class ModeFamily:
             return True
         A = np.asarray(self.matrix(lam))
         n = A.shape[0]
-        eps = float(np.finfo(float).eps)
+        eps = EPS
         with small_dense(n):
             ev = np.linalg.eigvals(A)
             norm_e = float(r) * np.linalg.norm(self._F, 2) \
@@ -475,7 +476,7 @@ class ModeFamily:
         n = A.shape[0]
         F, Ct = self._F, prob.C_tilde
         ev, classes = pole_classes(A, True, self._stability_tol)
-        tol = 100.0 * n * float(np.finfo(float).eps) * max(
+        tol = 100.0 * n * EPS * max(
             np.linalg.norm(A, 2), np.linalg.norm(F, 2), np.linalg.norm(Ct, 2), 1.0)
         out = False
         for z, cls in zip(ev, classes):

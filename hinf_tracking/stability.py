@@ -87,13 +87,13 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from ._constants import EPS
 from ._validation import as_stability_tol
 
 __all__ = ["pole_classes", "is_stable", "is_detectable", "stability_report", "StabilityReport",
            "rounding_level", "STABLE", "BOUNDARY", "UNSTABLE", "ROUNDING_FACTOR",
            "MAX_EVALUATIONS", "PBH_RTOL", "LEVEL_SET_MARGIN"]
 
-EPS = float(np.finfo(float).eps)
 #: c in the rounding level δ = c · eps · ‖A‖_2
 ROUNDING_FACTOR = 10.0
 #: most σ_min evaluations the branch and bound spends on one block of order <= 8;

@@ -40,6 +40,7 @@ import functools
 import numpy as np
 import scipy.linalg as sla
 
+from ._riccati import kalman_gain
 from ._threads import single_threaded_blas
 from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int, as_scalar,
                           as_vector)
@@ -91,11 +92,6 @@ def _distinct_lams(problem):
 
 def _largest_radius(problem, F, lams):
     return float(np.max(ModeFamily(problem, F).spectral_radii(lams)))
-
-
-def _kalman(A, C, Q, R):
-    X = sla.solve_discrete_are(A.T, C.T, Q, R)
-    return A @ X @ C.T @ np.linalg.inv(C @ X @ C.T + R), X
 
 
 def _cov(value, size, name):
@@ -181,7 +177,7 @@ def dare_start(problem, process_cov=None, noise_cov=None):
     for q in qs:
         Q = q * np.eye(problem.order) if q is not None else \
             _cov(process_cov, problem.order, "process_cov")
-        K, _ = _kalman(problem.leader_A, problem.C_tilde, Q, R)
+        K, _ = kalman_gain(problem.leader_A, problem.C_tilde, Q, R)
         for name, s in centres.items():
             radius = _largest_radius(problem, K / s, lams)
             if radius < best[0]:

@@ -75,6 +75,7 @@ from types import MappingProxyType
 import numpy as np
 
 from . import lmi
+from ._constants import GAMMA_RTOL
 from ._validation import (as_choice, as_positive_float)
 from .problem import as_gain, as_problem
 from .design import Candidate
@@ -352,7 +353,7 @@ def certify_switching(problems, F, gamma=None, solver="cvxopt", *, structure="au
         if check_network:
             Pn = np.kron(np.eye(problems[0].n_followers), Pv)
             low = min(low, _numpy_check(networks, Pn, g, "network LMI with I ⊗ P0"))
-        if np.isfinite(g) and np.max(fixed) > g * (1 + 1e-9):
+        if np.isfinite(g) and np.max(fixed) > g * (1 + GAMMA_RTOL):
             raise CertificateError(
                 f"a graph's own norm {np.max(fixed):.6g} exceeds the certified "
                 f"gamma {g:.6g}: the LMIs cannot hold (numerical trouble)",

@@ -95,6 +95,7 @@ import time
 import numpy as np
 
 from . import lmi
+from ._constants import GAMMA_RTOL
 from ._validation import (as_flag, as_int_in_range, as_positive_float, as_scalar, as_str_choice)
 from .problem import as_gain, as_problem, require_undirected
 from .certificates import HINT, certify_spectrum, certify_theorem2, mode_certificate
@@ -179,7 +180,7 @@ def _direct_checks(problem, F, gamma, radius, lambda_range):
         grid = np.linspace(a, b, RANGE_GRID) if b > a else np.array([a])
         norms, _ = fam.curve(grid)
         worst = float(np.max(norms))
-        if not np.all(np.isfinite(norms)) or worst > gamma * (1 + 1e-9):
+        if not np.all(np.isfinite(norms)) or worst > gamma * (1 + GAMMA_RTOL):
             raise CertificateError(
                 f"the exact norm curve on lambda_range=({a:.6g}, {b:.6g}) reaches "
                 f"{worst:.6g} > gamma={gamma:.6g} (the LMIs say it cannot: numerical "

@@ -45,6 +45,7 @@ import scipy.optimize as opt
 
 import numbers
 
+from ._riccati import kalman_gain
 from ._threads import single_threaded_blas
 from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int, as_tol)
 from .problem import as_gain, as_problem, require_undirected
@@ -185,15 +186,11 @@ def observer_start(problem):
     NotDetectableError
         (C̃, Â) is not detectable (no Riccati solution exists).
     """
-    import scipy.linalg as sla
-
     from .exceptions import NotDetectableError
 
     if not problem.is_detectable:
         raise NotDetectableError("(C_tilde, A_hat) must be detectable for an observer gain")
-    A, C = problem.leader_A, problem.C_tilde
-    X = sla.solve_discrete_are(A.T, C.T, np.eye(problem.order), np.eye(problem.m_y))
-    K = A @ X @ C.T @ np.linalg.inv(C @ X @ C.T + np.eye(problem.m_y))
+    K, _ = kalman_gain(problem.leader_A, problem.C_tilde)
     fam = ModeFamily(problem, K)
     lams = np.real(fam.distinct[0])
     s = 1.0 - lams
