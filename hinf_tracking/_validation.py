@@ -345,6 +345,39 @@ def as_vector(value, name, allow_complex=False, allow_empty=False):
     return _finite(arr, name)
 
 
+def as_radius(value, name="radius", allow_none=False):
+    """A bound on every mode's spectral radius: a real number in (0, 1] (None when
+    allowed).  The one check of ``radius`` (synthesize, the bounds, the starts,
+    auto, the CLI and the spec files) and of tune's numeric ``radius_max``."""
+    if value is None and allow_none:
+        return None
+    r = as_scalar(value, name)
+    if not 0.0 < r <= 1.0:
+        raise ParameterError(
+            f"{name} must be in (0, 1] (a bound on every mode's spectral radius); got {r!r}")
+    return r
+
+
+def as_lambda_pair(lambda_range):
+    """``lambda_range`` as a float pair (a, b) with -1 < a <= b < 1, or None."""
+    if lambda_range is None:
+        return None
+    what = ("lambda_range must be a pair (a, b) of real numbers with "
+            "-1 < a <= b < 1")
+    if isinstance(lambda_range, (str, bytes)) or not hasattr(lambda_range, "__len__") \
+            or len(lambda_range) != 2:
+        raise InputTypeError(f"{what}; got {lambda_range!r}")
+    for x in lambda_range:
+        if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
+            raise InputTypeError(f"{what}; got {lambda_range!r}")
+    a, b = (float(x) for x in lambda_range)
+    if not (np.isfinite(a) and np.isfinite(b)):
+        raise NonFiniteError(f"{what}; got {lambda_range!r}")
+    if not -1.0 < a <= b < 1.0:
+        raise ParameterError(f"{what}; got ({a:g}, {b:g})")
+    return a, b
+
+
 def as_scalar(value, name, allow_complex=False):
     """A finite real (or complex, when allowed) number, returned as float or complex."""
     kind = numbers.Number if allow_complex else numbers.Real

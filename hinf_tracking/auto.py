@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from ._validation import as_positive_float
+from ._validation import as_positive_float, as_radius
 from .problem import as_problem, require_undirected
 from .exceptions import HinfTrackingError, InfeasibleError
 
@@ -81,13 +81,13 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
     >>> d.gamma >= d.achieved_gamma >= d.lower_bound
     True
     """
-    from .synthesis import _check_radius, synthesize
+    from .synthesis import synthesize
     from .tuning import _start_list, tune
 
     problem = as_problem(problem)
     require_undirected(problem, "synthesize(method='auto')")
     time_limit = as_positive_float(time_limit, "time_limit")
-    radius = _check_radius(radius)
+    radius = as_radius(radius, allow_none=True)
     t0 = time.perf_counter()
     deadline = t0 + time_limit
     report, designs = [], []

@@ -83,10 +83,9 @@ import scipy.linalg as sla
 from ._constants import EPS, GAMMA_RTOL
 from ._riccati import kalman_gain
 from ._threads import single_threaded_blas
-from ._validation import (as_positive_float, as_str_choice)
+from ._validation import as_positive_float, as_radius, as_str_choice
 from .problem import as_problem
-from .exceptions import (CertificateError, InfeasibleError, NotDetectableError,
-                         InputTypeError, ParameterError)
+from .exceptions import CertificateError, InfeasibleError, NotDetectableError
 from .norms import hinfnorm_abcd
 from .stability import is_detectable
 
@@ -211,7 +210,7 @@ def markov_lower_bound(problem, radius=1.0):
     0.225
     """
     problem = as_problem(problem)
-    radius = _check_radius(radius)
+    radius = as_radius(radius)
     A = problem.leader_A / radius
     return _markov(A, problem.B_hat_w, problem.C_tilde, problem.C)
 
@@ -226,17 +225,6 @@ def _markov(A, B, Ct, C):
     return float(sla.svdvals(np.vstack(blocks))[0]) if blocks else 0.0
 
 
-def _check_radius(radius):
-    if isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer,
-                                                          np.floating)):
-        raise InputTypeError(f"radius must be a positive real number in (0, 1], got {radius!r}")
-    radius = float(radius)
-    if not 0 < radius <= 1.0:
-        raise ParameterError(f"radius must be in (0, 1], got {radius}")
-    return radius
-
-
-# -- the Riccati test -------------------------------------------------------------------
 def _pencil_dare(a, b, q, r):
     """Stabilising solution of ``aᵀXa - X - aᵀXb(r + bᵀXb)⁻¹bᵀXa + q = 0``.
 
@@ -621,7 +609,7 @@ def single_mode_lower_bound(problem, method="riccati", *, radius=1.0, rtol=1e-4,
     """
     problem = as_problem(problem)
     as_str_choice(method, "method", ("riccati", "lmi", "both"))
-    radius = _check_radius(radius)
+    radius = as_radius(radius)
     rtol = as_positive_float(rtol, "rtol")
     p_max = as_positive_float(p_max, "p_max")
     t0 = time.perf_counter()
@@ -728,7 +716,7 @@ def hinf_filter_gain(problem, gamma, radius=1.0):
     """
     problem = as_problem(problem)
     gamma = as_positive_float(gamma, "gamma")
-    radius = _check_radius(radius)
+    radius = as_radius(radius)
     if not _detectable(problem, radius):
         raise NotDetectableError(f"(C_tilde, A_hat/{radius:g}) must be detectable")
     A, B, Cb, W, C = _data(problem, radius)

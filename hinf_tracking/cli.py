@@ -26,7 +26,8 @@ import numpy as np
 
 from ._validation import (as_flag, as_path, as_positive_float, as_positive_int, as_shaped_array,
                           as_str_choice)
-from .problem import as_gain, as_problem
+from ._validation import as_radius
+from .problem import as_gain, as_lambda_range, as_problem
 from .exceptions import (HinfTrackingError, InfeasibleError, InputTypeError, ParameterError,
                          SpecError)
 
@@ -162,10 +163,9 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
                                  f"'V' and 'F'; missing {missing}")
     quiet = as_flag(quiet, "quiet")
     figures = as_flag(figures, "figures")
-    from .synthesis import _check_lambda_range, _check_radius
 
-    radius = _check_radius(radius)
-    lambda_range = _check_lambda_range(problem, lambda_range)
+    radius = as_radius(radius, allow_none=True)
+    lambda_range = as_lambda_range(problem, lambda_range)
     robustness = _check_section(robustness, "robustness",
                                 {"k", "budget", "seed", "include_pinning"})
     study = _check_section(study, "study", {"cases", "scheduler", "n_workers", "out",

@@ -19,12 +19,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import topology
-from ._validation import as_dt, as_matrix, as_positive_float, as_positive_int, as_square
-from .exceptions import (DimensionError, InputTypeError, NotDetectableWarning,
+from ._validation import (as_dt, as_lambda_pair, as_matrix, as_positive_float, as_positive_int,
+                          as_square)
+from .exceptions import (DimensionError, InputTypeError, NotDetectableWarning, ParameterError,
                          TheoremNotApplicableError)
 from .stability import is_detectable
 
-__all__ = ["TrackingProblem", "as_problem", "as_gain", "require_undirected"]
+__all__ = ["TrackingProblem", "as_problem", "as_gain", "require_undirected", "as_lambda_range"]
 
 
 _KEEP = object()   # sentinel of TrackingProblem.replace: "keep this problem's value"
@@ -321,3 +322,20 @@ def require_undirected(problem, what, hint=""):
             "when D̆ is symmetric; this problem has directed follower links"
             + (f". {hint}" if hint else ""))
     return problem
+
+
+def as_lambda_range(problem, lambda_range):
+    """``lambda_range`` as a float pair (a, b), -1 < a <= b < 1, covering the
+    problem's own spectrum; or None (the one check: synthesize, tradeoff, the CLI
+    and the spec files; the pair itself is ``_validation.as_lambda_pair``'s)."""
+    pair = as_lambda_pair(lambda_range)
+    if pair is None:
+        return None
+    a, b = pair
+    lo, hi = problem.spectral_interval
+    tol = 1e-9
+    if lo < a - tol or hi > b + tol:
+        raise ParameterError(
+            f"lambda_range must cover this problem's own spectrum, "
+            f"problem.spectral_interval = ({lo:.6g}, {hi:.6g}); got ({a:.6g}, {b:.6g})")
+    return a, b

@@ -66,9 +66,9 @@ import sys
 
 import numpy as np
 
-from ._validation import as_path, as_positive_int
+from ._validation import as_lambda_pair, as_path, as_positive_int, as_radius
 from .exceptions import HinfTrackingError, InputTypeError, SpecError
-from .problem import TrackingProblem
+from .problem import TrackingProblem, as_lambda_range
 
 __all__ = ["load_spec", "problem_from_spec", "SpecOptions"]
 
@@ -227,32 +227,26 @@ def _table_or_none(spec, key, allowed):
 
 
 def _constraints(spec, problem):
+    """``[constraints]``: checked by the owners of ``radius`` and ``lambda_range``
+    (``as_radius``, ``as_lambda_range``), their messages prefixed with the key."""
     table = _table_or_none(spec, "constraints", ("radius", "lambda_range"))
     if table is None:
         return None, None
     radius = _number(spec, "constraints.radius", required=False)
-    if radius is not None and not (0.0 < radius <= 1.0):
-        raise SpecError(f"spec key 'constraints.radius' must be a number in (0, 1] (a bound "
-                        f"on every mode's spectral radius), got {radius!r}")
     rng = table.get("lambda_range")
+    try:
+        radius = as_radius(radius, allow_none=True)
+    except (ValueError, TypeError) as err:
+        raise SpecError(f"spec key 'constraints.radius': {err}") from None
     if rng is not None:
-        ok = (isinstance(rng, list) and len(rng) == 2
-              and all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in rng))
-        if not ok:
+        if not isinstance(rng, list):
             raise SpecError(f"spec key 'constraints.lambda_range' must be a pair [a, b] of "
                             f"numbers, got {rng!r}")
-        a, b = float(rng[0]), float(rng[1])
-        if not (np.isfinite(a) and np.isfinite(b) and -1.0 < a <= b < 1.0):
-            raise SpecError(f"spec key 'constraints.lambda_range' must be [a, b] with "
-                            f"-1 < a <= b < 1, got {rng!r}")
-        if problem is not None:
-            lo, hi = problem.spectral_interval
-            if lo < a - 1e-9 or hi > b + 1e-9:
-                raise SpecError(
-                    f"spec key 'constraints.lambda_range' must cover the graph's own "
-                    f"spectrum [{lo:.6g}, {hi:.6g}] (the eigenvalues of D_breve), "
-                    f"got {rng!r}")
-        rng = (a, b)
+        try:
+            rng = as_lambda_range(problem, tuple(rng)) if problem is not None else \
+                as_lambda_pair(tuple(rng))
+        except (ValueError, TypeError) as err:
+            raise SpecError(f"spec key 'constraints.lambda_range': {err}") from None
     return radius, rng
 
 

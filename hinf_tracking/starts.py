@@ -42,7 +42,8 @@ import scipy.linalg as sla
 
 from ._riccati import kalman_gain
 from ._threads import single_threaded_blas
-from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int, as_scalar,
+from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int, as_radius,
+                          as_scalar,
                           as_vector)
 from .problem import as_problem, require_undirected
 from .exceptions import DimensionError, InfeasibleError, NotDetectableError, ParameterError
@@ -75,15 +76,6 @@ def _require(problem):
             "(C_tilde, A_hat) must be detectable for any gain to stabilise the modes "
             "(PBH test failed)")
     return problem
-
-
-def _radius(value, name):
-    """A decay rate in (0, 1] (the same message as synthesize's `radius`)."""
-    r = as_scalar(value, name)
-    if not 0.0 < r <= 1.0:
-        raise ParameterError(f"{name} must be in (0, 1] (a bound on every mode's spectral "
-                             f"radius); got {r!r}")
-    return r
 
 
 def _distinct_lams(problem):
@@ -408,9 +400,9 @@ def hinf_filter_start(problem, *, radius=0.98, gamma_factor=1.05,
     gamma_factor = as_positive_float(gamma_factor, "gamma_factor")
     if gamma_factor <= 1.0:
         raise ParameterError(f"gamma_factor must be > 1, got {gamma_factor}")
-    radius = _radius(radius, "radius")
+    radius = as_radius(radius, "radius")
     if radius_ladder is not None:
-        radius_ladder = [_radius(r, f"radius_ladder[{k}]")
+        radius_ladder = [as_radius(r, f"radius_ladder[{k}]")
                          for k, r in enumerate(as_vector(radius_ladder, "radius_ladder"))]
     s_min, s_max = scale_interval(problem)
     cands = _centres(s_min, s_max)

@@ -89,19 +89,17 @@ Geromel and Bernussou for the spectrum design (references in
 :func:`synthesize` and :mod:`hinf_tracking.lmi`).
 """
 
-import numbers
 import time
 
 import numpy as np
 
 from . import lmi
 from ._constants import GAMMA_RTOL
-from ._validation import (as_flag, as_int_in_range, as_positive_float, as_scalar, as_str_choice)
-from .problem import as_gain, as_problem, require_undirected
+from ._validation import as_flag, as_int_in_range, as_positive_float, as_radius, as_str_choice
+from .problem import as_gain, as_lambda_range, as_problem, require_undirected
 from .certificates import HINT, certify_spectrum, certify_theorem2, mode_certificate
 from .design import Candidate, Design, design_from
-from .exceptions import (CertificateError, InfeasibleError, InputTypeError,
-                         NonFiniteError, NotDetectableError, ParameterError)
+from .exceptions import CertificateError, InfeasibleError, NotDetectableError, ParameterError
 from .family import ModeFamily
 from .gamma_search import GAMMA_CAP, bisect_gamma
 from .solvers import CHECK_MARGIN, check_solver, deadline, margin, solve, value
@@ -119,45 +117,6 @@ RANGE_GRID = 201
 
 
 # -- the extra constraints: checks and certificates ------------------------------
-def _check_radius(radius):
-    """``radius`` as a float in (0, 1], or None."""
-    if radius is None:
-        return None
-    r = as_scalar(radius, "radius")
-    if not 0.0 < r <= 1.0:
-        raise ParameterError(
-            f"radius must be in (0, 1] (a bound on every mode's spectral radius); "
-            f"got {r!r}")
-    return r
-
-
-def _check_lambda_range(problem, lambda_range):
-    """``lambda_range`` as a float pair (a, b), -1 < a <= b < 1, covering the
-    problem's own spectrum; or None."""
-    if lambda_range is None:
-        return None
-    what = ("lambda_range must be a pair (a, b) of real numbers with "
-            "-1 < a <= b < 1")
-    if isinstance(lambda_range, (str, bytes)) or not hasattr(lambda_range, "__len__") \
-            or len(lambda_range) != 2:
-        raise InputTypeError(f"{what}; got {lambda_range!r}")
-    for x in lambda_range:
-        if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
-            raise InputTypeError(f"{what}; got {lambda_range!r}")
-    a, b = (float(x) for x in lambda_range)
-    if not (np.isfinite(a) and np.isfinite(b)):
-        raise NonFiniteError(f"{what}; got {lambda_range!r}")
-    if not -1.0 < a <= b < 1.0:
-        raise ParameterError(f"{what}; got ({a:g}, {b:g})")
-    lo, hi = problem.spectral_interval
-    tol = 1e-9
-    if lo < a - tol or hi > b + tol:
-        raise ParameterError(
-            f"lambda_range must cover this problem's own spectrum, "
-            f"problem.spectral_interval = ({lo:.6g}, {hi:.6g}); got ({a:.6g}, {b:.6g})")
-    return a, b
-
-
 def _range_lam0(lambda_range):
     return None if lambda_range is None else max(abs(lambda_range[0]),
                                                  abs(lambda_range[1]))
@@ -664,8 +623,8 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     max_modes = as_int_in_range(max_modes, "max_modes", 2, np.inf)
     warm_start = as_flag(warm_start, "warm_start")
     time_limit = as_positive_float(time_limit, "time_limit", allow_none=True)
-    radius = _check_radius(radius)
-    lambda_range = _check_lambda_range(problem, lambda_range)
+    radius = as_radius(radius, allow_none=True)
+    lambda_range = as_lambda_range(problem, lambda_range)
     extra = dict(radius=radius, lambda_range=lambda_range)
     constrained = radius is not None or lambda_range is not None
     if as_flag(balance, "balance"):

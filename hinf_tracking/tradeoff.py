@@ -16,7 +16,7 @@ import numpy as np
 
 from ._optional import require
 from ._validation import (as_choice, as_flag, as_positive_float, as_real_array)
-from .problem import as_problem
+from .problem import as_lambda_range, as_problem
 from .exceptions import InfeasibleError, ParameterError
 
 __all__ = ["tradeoff", "smallest_radius", "COLUMNS", "TUNE_COLUMNS"]
@@ -163,7 +163,7 @@ def smallest_radius(problem, method="spectrum", *, rtol=1e-3, solver="cvxopt",
     problem = as_problem(problem)
     syn._check_common(problem, None, None, method, p_max, 1e-3)
     rtol = as_positive_float(rtol, "rtol")
-    lambda_range = syn._check_lambda_range(problem, lambda_range)
+    lambda_range = as_lambda_range(problem, lambda_range)
     check_solver(solver, solver_options)
 
     def feasible(r):

@@ -47,7 +47,8 @@ import numbers
 
 from ._riccati import kalman_gain
 from ._threads import single_threaded_blas
-from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int, as_tol)
+from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int, as_radius,
+                          as_tol)
 from .problem import as_gain, as_problem, require_undirected
 from .exceptions import (HinfTrackingError, InfeasibleError, InputTypeError,
                          NotDetectableError, ParameterError)
@@ -282,9 +283,7 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
         if isinstance(radius_max, (bool, str)) or not isinstance(radius_max, numbers.Real):
             raise InputTypeError(f"radius_max must be 'F0', None or a number in (0, 1], got "
                                  f"{radius_max!r}")
-        if not 0 < float(radius_max) <= 1:
-            raise ParameterError(f"radius_max must be in (0, 1], 'F0' or None; got "
-                                 f"{radius_max!r}")
+        radius_max = as_radius(radius_max, "radius_max")
     if starts is None and F0 is not None:
         return _tune_one(problem, as_gain(F0, problem, "F0"), maxiter, tol, polish,
                          radius_max, None if time_limit is None

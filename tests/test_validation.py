@@ -619,7 +619,7 @@ ROWS = [
      "radius must be in (0, 1]"),
     ("single_mode_lower_bound radius str",
      lambda: bounds.single_mode_lower_bound(PROB, radius="x"), InputTypeError,
-     "radius must be a positive real number"),
+     "radius must be a real number, got str"),          # the one radius check's message
     ("single_mode_lower_bound rtol=0", lambda: bounds.single_mode_lower_bound(PROB, rtol=0.0),
      ParameterError, "rtol must be > 0"),
     ("single_mode_lower_bound method unknown",
