@@ -82,7 +82,7 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
     True
     """
     from .synthesis import synthesize
-    from .tuning import _start_list, tune
+    from .tuning import start_list, tune
 
     problem = as_problem(problem)
     require_undirected(problem, "synthesize(method='auto')")
@@ -132,7 +132,7 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
     t1 = time.perf_counter()
     if left() > 0.5:
         try:
-            pairs = _start_list(problem, None, "auto", 0, None)
+            pairs = start_list(problem, None, "auto", 0, None)
         except InfeasibleError as exc:
             pairs = []
             record("scalable starts", status=f"failed: {exc}")

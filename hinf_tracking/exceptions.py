@@ -33,6 +33,7 @@ __all__ = [
     "CertificateError",
     "SolverNotInstalledError",
     "NormComputationError",
+    "InexactNormError",
     "SpecError",
     "NotDetectableWarning",
     "NormOverflowWarning",
@@ -125,6 +126,15 @@ class SolverNotInstalledError(HinfTrackingError, ImportError):
 
 class NormComputationError(HinfTrackingError, ArithmeticError):
     """SLICOT AB13DD failed to compute a norm."""
+
+
+class InexactNormError(NormComputationError):
+    """Only a certified bracket of the network norm is available (see ``.result``,
+    a :class:`~hinf_tracking.spectral_norm.NetworkNorm`)."""
+
+    def __init__(self, message, result):
+        super().__init__(message)
+        self.result = result
 
 
 class SpecError(HinfTrackingError, ValueError):

@@ -14,7 +14,6 @@ same gain.  No Python loop runs over nodes or edges, so a million followers
 take a few seconds.
 """
 
-import numbers
 
 import numpy as np
 import scipy.optimize as sopt
@@ -22,8 +21,8 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.spatial as spatial
 
-from ._validation import as_nonneg_int, as_positive_float, as_positive_int
-from .exceptions import InputTypeError, ParameterError
+from ._validation import as_fraction, as_nonneg_int, as_positive_float, as_positive_int
+from .exceptions import ParameterError
 
 __all__ = [
     "erdos_renyi_adjacency",
@@ -32,15 +31,6 @@ __all__ = [
     "grid_adjacency",
     "rgg_radius",
 ]
-
-
-def _fraction(value, name):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise InputTypeError(f"{name} must be a real number in [0, 1], got {value!r}")
-    value = float(value)
-    if not 0.0 <= value <= 1.0:
-        raise ParameterError(f"{name} must lie in [0, 1], got {value}")
-    return value
 
 
 def _assemble(n, rows, cols, weight, pins, pin_weight):
@@ -113,7 +103,7 @@ def erdos_renyi_adjacency(n_followers, mean_degree=6.0, pinned_fraction=0.01,
     """
     n = as_positive_int(n_followers, "n_followers")
     mean_degree = as_positive_float(mean_degree, "mean_degree")
-    pinned_fraction = _fraction(pinned_fraction, "pinned_fraction")
+    pinned_fraction = as_fraction(pinned_fraction, "pinned_fraction")
     pin_weight = as_positive_float(pin_weight, "pin_weight")
     weight = as_positive_float(weight, "weight")
     if n > 1 and mean_degree >= n - 1:
@@ -220,7 +210,7 @@ def random_geometric_adjacency(n_followers, mean_degree=6.0, pinned_fraction=0.0
     """
     n = as_positive_int(n_followers, "n_followers")
     mean_degree = as_positive_float(mean_degree, "mean_degree")
-    pinned_fraction = _fraction(pinned_fraction, "pinned_fraction")
+    pinned_fraction = as_fraction(pinned_fraction, "pinned_fraction")
     pin_weight = as_positive_float(pin_weight, "pin_weight")
     weight = as_positive_float(weight, "weight")
     rng = np.random.default_rng(seed)

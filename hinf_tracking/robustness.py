@@ -55,7 +55,7 @@ from ._validation import (as_flag, as_positive_float, as_positive_int)
 from .problem import as_gain, as_problem
 from .exceptions import InputTypeError, ParameterError
 
-__all__ = ["link_failures", "LinkFailures", "graph_links", "remove_links",
+__all__ = ["link_failures", "LinkFailures", "graph_links", "remove_links", "evaluate_graphs",
            "DEFAULT_BUDGET", "PROGRESS_MIN_FAILURES"]
 
 #: default number of k-link failures evaluated when k >= 2 (all of them when
@@ -228,7 +228,7 @@ def _failed_graph(adjacency, h):
     return kappa, tuple(unreachable), np.asarray(ev), undirected
 
 
-def _evaluate(problem, F, count, graph_at, tol, progress, desc="link failures"):
+def evaluate_graphs(problem, F, count, graph_at, tol, progress, desc="link failures"):
     """Rows (norm, fpeak, disconnects, unreachable, spectral_radius, kappa) for
     the adjacencies ``graph_at(0), ..., graph_at(count - 1)``, with the agents
     and h of `problem`.
@@ -236,6 +236,9 @@ def _evaluate(problem, F, count, graph_at, tol, progress, desc="link failures"):
     Graphs are made one at a time and only their eigenvalues are kept.
     Undirected connected graphs share one batch of mode norms (Theorem 1);
     directed ones are rebuilt as problems and their norm computed directly.
+    The engine of :func:`link_failures` and of
+    :func:`hinf_tracking.study.random_failure_case` (`tol` is AB13DD's, `progress`
+    as everywhere).
     """
     from .modes import mode_norms
     from .network import NetworkClosedLoop
@@ -474,7 +477,7 @@ def link_failures(problem, F, k=1, *, budget=None, seed=None, include_pinning=Tr
     failures = [tuple(links[i] for i in idx) for idx in index_sets]
 
     nominal_norm, nominal_fpeak = NetworkClosedLoop(problem, F).hinfnorm(tol=tol)
-    rows = _evaluate(problem, F, len(failures),
+    rows = evaluate_graphs(problem, F, len(failures),
                      lambda i: remove_links(problem.adjacency, failures[i]), tol, progress)
     table = pd.DataFrame({
         "links": pd.Series(failures, dtype=object),

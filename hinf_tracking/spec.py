@@ -308,9 +308,9 @@ def _case_value(key, name, value):
 
 
 def _study_cases(spec, table):
-    from .study import _FAILURE_CASE_KEYS
+    from .study import FAILURE_CASE_KEYS
 
-    keys = tuple(_FAILURE_CASE_KEYS)
+    keys = tuple(FAILURE_CASE_KEYS)
     grid_keys = sorted(set(table) & (set(keys) | set(_GRID_ALIASES)))
     if "cases" in table:
         if grid_keys:
@@ -361,10 +361,10 @@ def _study_cases(spec, table):
 
 
 def _study(spec, problem):
-    from .study import _FAILURE_CASE_KEYS
+    from .study import FAILURE_CASE_KEYS
 
     allowed = (("cases", "scheduler", "out", "n_workers", "gain")
-               + tuple(_FAILURE_CASE_KEYS) + tuple(_GRID_ALIASES))
+               + tuple(FAILURE_CASE_KEYS) + tuple(_GRID_ALIASES))
     table = _table_or_none(spec, "study", allowed)
     if table is None:
         return None

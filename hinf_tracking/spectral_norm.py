@@ -59,21 +59,13 @@ from ._spectrum_sources import _source
 from ._progress import progress_bar
 from ._validation import (as_positive_float, as_positive_int, as_progress)
 from .problem import as_problem, require_undirected
-from .exceptions import InputTypeError, NormComputationError, ParameterError
+from .exceptions import InexactNormError, InputTypeError, ParameterError
 
-__all__ = ["network_norm", "NetworkNorm", "InexactNormError", "spectrum_route",
+__all__ = ["network_norm", "NetworkNorm", "spectrum_route",
            "KNOWN_BANDED_MAX", "KNOWN_DENSE_MAX"]
 
 _LEAF = 16          # intervals with at most this many eigenvalues become windows
 _SAFETY = 1e-9      # relative allowance in every comparison with `best`
-
-
-class InexactNormError(NormComputationError):
-    """Only a certified bracket of the network norm is available (see ``.result``)."""
-
-    def __init__(self, message, result):
-        super().__init__(message)
-        self.result = result
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

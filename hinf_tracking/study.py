@@ -58,14 +58,15 @@ from pathlib import Path
 import numpy as np
 
 from ._optional import require
+from .graphs import ring_adjacency
 from ._progress import progress_bar
-from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int,
-                          as_str_choice)
+from ._validation import (as_flag, as_fraction, as_nonneg_int, as_positive_float,
+                          as_positive_int, as_str_choice)
 from .problem import as_gain
 from .exceptions import InputTypeError, ParameterError
 
 __all__ = ["run_study", "load_study", "case_id", "random_failure_case",
-           "RESERVED_COLUMNS", "DEFAULT_MAX_WORKERS"]
+           "RESERVED_COLUMNS", "DEFAULT_MAX_WORKERS", "FAILURE_CASE_KEYS"]
 
 #: columns that run_study adds; neither cases nor fn's results may use them
 RESERVED_COLUMNS = ("case_id", "status", "error")
@@ -594,7 +595,9 @@ def run_study(fn, cases, *, scheduler=None, out=None, resume=True, progress=None
 
 
 # -- a ready-made analysis ---------------------------------------------------
-_FAILURE_CASE_KEYS = {
+#: the keys of a :func:`random_failure_case` case, with their meaning and default
+#: (the spec files' ``[study]`` grid reads them from here)
+FAILURE_CASE_KEYS = {
     "graph": "'path', 'ring', 'complete' or 'random' (Erdős-Rényi); default 'ring'",
     "n_followers": "number of followers, >= 1 (required)",
     "pin_fraction": "fraction of followers pinned to the leader, in (0, 1]; default 0.2",
@@ -607,24 +610,15 @@ _FAILURE_CASE_KEYS = {
 }
 
 
-def _fraction(value, name, low_open):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise InputTypeError(f"{name} must be a real number, got {value!r}")
-    value = float(value)
-    ok = (0.0 < value <= 1.0) if low_open else (0.0 <= value <= 1.0)
-    if not ok:
-        raise ParameterError(
-            f"{name} must be in {'(0, 1]' if low_open else '[0, 1]'}, got {value}")
-    return value
-
-
 def _family_adjacency(graph, n, rng, edge_prob, weight):
+    """Dense (n+1) x (n+1) adjacency of the follower links of a study's graph family
+    (no pins yet); paths and rings are :func:`~hinf_tracking.graphs.ring_adjacency`'s."""
     A = np.zeros((n + 1, n + 1))
     if graph in ("path", "ring"):
-        pairs = [(i, i + 1) for i in range(1, n)]
-        if graph == "ring" and n > 2:
-            pairs.append((1, n))
-    elif graph == "complete":
+        links = ring_adjacency(n, weight=weight, closed=graph == "ring").toarray()
+        A[1:, 1:] = links[1:, 1:]
+        return A
+    if graph == "complete":
         pairs = [(i, j) for i in range(1, n + 1) for j in range(i + 1, n + 1)]
     else:
         pairs = [(i, j) for i in range(1, n + 1) for j in range(i + 1, n + 1)
@@ -651,7 +645,7 @@ def random_failure_case(case, F=None):
     case : dict
         Keys (all but ``n_followers`` optional): ``graph``, ``n_followers``,
         ``pin_fraction``, ``h``, ``seed``, ``failures``, ``edge_prob``,
-        ``weight``, ``pin``; see ``_FAILURE_CASE_KEYS`` in the source or the
+        ``weight``, ``pin``; see ``FAILURE_CASE_KEYS`` in the source or the
         error message of an unknown key.
     F : array_like, shape (3, 1), optional
         Default: the paper's printed F.  Pass another with
@@ -683,26 +677,27 @@ def random_failure_case(case, F=None):
     """
     from .examples import PAPER_LEADER_A, PAPER_PRINTED
     from .problem import TrackingProblem
-    from .robustness import _evaluate, graph_links, remove_links
+    from .robustness import evaluate_graphs, graph_links, remove_links
 
     if not isinstance(case, Mapping):
         raise InputTypeError(f"case must be a dict, got {type(case).__name__}")
-    unknown = sorted(set(case) - set(_FAILURE_CASE_KEYS))
+    unknown = sorted(set(case) - set(FAILURE_CASE_KEYS))
     if unknown:
-        keys = "; ".join(f"{k}: {v}" for k, v in _FAILURE_CASE_KEYS.items())
+        keys = "; ".join(f"{k}: {v}" for k, v in FAILURE_CASE_KEYS.items())
         raise ParameterError(
             f"random_failure_case: unknown key(s) {unknown} in case; the keys are {keys}")
     if "n_followers" not in case:
         raise ParameterError("random_failure_case: case must have 'n_followers' "
-                             f"({_FAILURE_CASE_KEYS['n_followers']})")
+                             f"({FAILURE_CASE_KEYS['n_followers']})")
     graph = as_str_choice(case.get("graph", "ring"), "case['graph']",
                       ("path", "ring", "complete", "random"))
     n = as_positive_int(case["n_followers"], "case['n_followers']")
-    pin_fraction = _fraction(case.get("pin_fraction", 0.2), "case['pin_fraction']", True)
+    pin_fraction = as_fraction(case.get("pin_fraction", 0.2), "case['pin_fraction']",
+                               low_open=True)
     h = as_positive_float(case.get("h", 0.2), "case['h']")
     seed = as_nonneg_int(case.get("seed", 0), "case['seed']")
     failures = as_nonneg_int(case.get("failures", 0), "case['failures']")
-    edge_prob = _fraction(case.get("edge_prob", 0.3), "case['edge_prob']", False)
+    edge_prob = as_fraction(case.get("edge_prob", 0.3), "case['edge_prob']")
     weight = as_positive_float(case.get("weight", 1.0), "case['weight']")
     pin = as_positive_float(case.get("pin", 1.0), "case['pin']")
 
@@ -725,7 +720,7 @@ def random_failure_case(case, F=None):
                              0.15 * np.eye(3), h)
     F = as_gain(PAPER_PRINTED["F"] if F is None else F, agents)
     (nom, _, nom_disc, _, _, _), (norm, fpeak, disc, unreachable, radius, kappa) = \
-        _evaluate(agents, F, 2, [A, failed].__getitem__, 1e-10, progress=False)
+        evaluate_graphs(agents, F, 2, [A, failed].__getitem__, 1e-10, progress=False)
     return {"norm": norm, "fpeak": fpeak, "spectral_radius": radius,
             "disconnects": disc, "n_unreachable": len(unreachable), "kappa": kappa,
             "nominal_norm": nom, "nominal_disconnects": nom_disc,

@@ -107,7 +107,7 @@ from .solvers import CHECK_MARGIN, check_solver, deadline, margin, solve, value
 __all__ = ["synthesize", "theorem2_certificate", "Design", "certify_theorem2",
            "certify_spectrum", "certify_theorem2_constrained",
            "certify_spectrum_constrained", "DEFAULT_P_MAX", "CHECK_MARGIN", "GAMMA_CAP",
-           "RANGE_GRID"]
+           "RANGE_GRID", "check_common", "theorem2_stabilisable", "spectrum_stabilisable"]
 
 #: default bound on ‖P‖₂ (Theorem 2) and on ‖P_i‖₂, ‖G‖₂ (scaled spectrum LMI)
 DEFAULT_P_MAX = 1e6
@@ -335,8 +335,8 @@ def _theorem2_at(problem, gamma, eps, p_max, solver, options, radius=None,
                                radius, lambda_range)
 
 
-def _theorem2_stabilisable(problem, eps, p_max, solver, options, radius=None,
-                           lambda_range=None):
+def theorem2_stabilisable(problem, eps, p_max, solver, options, radius=None,
+                          lambda_range=None):
     """Raise InfeasibleError when Theorem 2 fails even at γ = ∞ (μ = 0).
 
     At μ = 0 the LMI only asks for one Lyapunov matrix for every mode
@@ -462,8 +462,8 @@ def _spectrum_at(problem, gamma, p_max, max_modes, solver, options, radius=None,
     return Candidate(F, gamma, rec.status, norms, lmi_margin, details=details)
 
 
-def _spectrum_stabilisable(problem, p_max, max_modes, solver, options, radius,
-                           lambda_range):
+def spectrum_stabilisable(problem, p_max, max_modes, solver, options, radius,
+                          lambda_range):
     """Raise InfeasibleError when the spectrum LMIs (with a radius or a λ range)
     fail even at γ = ∞: then they fail at every γ (a finite γ only adds the
     positive term CᵀC/γ² to what the LMI must dominate)."""
@@ -485,7 +485,7 @@ def _spectrum_stabilisable(problem, p_max, max_modes, solver, options, radius,
                  "a larger p_max")
 
 
-def _check_common(problem, gamma, eps, method, p_max, rtol, *, what=None):
+def check_common(problem, gamma, eps, method, p_max, rtol, *, what=None):
     """The checks shared by :func:`synthesize` and :func:`theorem2_certificate`.
 
     `what` names the caller in the undirected-graph message (default
@@ -618,7 +618,7 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
 
         return design_auto(problem, 60.0 if time_limit is None else time_limit, solver,
                            radius=radius)
-    gamma, eps, p_max, rtol = _check_common(problem, gamma, eps, method, p_max, rtol)
+    gamma, eps, p_max, rtol = check_common(problem, gamma, eps, method, p_max, rtol)
     as_str_choice(route, "route", ("bisection", "sdp"))
     max_modes = as_int_in_range(max_modes, "max_modes", 2, np.inf)
     warm_start = as_flag(warm_start, "warm_start")
@@ -657,11 +657,11 @@ def _route(problem, gamma, eps, method, solver, solver_options, p_max, rtol, rou
         if gamma is not None:
             cand, solves = at(gamma), 1
         elif route == "sdp":
-            _theorem2_stabilisable(problem, eps, p_max, solver, solver_options, **extra)
+            theorem2_stabilisable(problem, eps, p_max, solver, solver_options, **extra)
             cand = _theorem2_sdp(problem, eps, p_max, solver, solver_options, **extra)
             solves = 1
         else:
-            _theorem2_stabilisable(problem, eps, p_max, solver, solver_options, **extra)
+            theorem2_stabilisable(problem, eps, p_max, solver, solver_options, **extra)
             search = bisect_gamma(at, rtol, time_limit=time_limit)
             cand, solves = search.best, search.solves
     else:
@@ -672,7 +672,7 @@ def _route(problem, gamma, eps, method, solver, solver_options, p_max, rtol, rou
             cand, solves = at(gamma), 1
         else:
             if constrained:
-                _spectrum_stabilisable(problem, p_max, max_modes, solver, solver_options,
+                spectrum_stabilisable(problem, p_max, max_modes, solver, solver_options,
                                        **extra)
             upper = _theorem2_upper(problem, eps, p_max, rtol, solver, solver_options,
                                     at, **extra) if warm_start else None
@@ -731,7 +731,7 @@ def theorem2_certificate(problem, F, gamma, eps=None, solver="cvxopt", *,
     >>> d.gamma
     1.0
     """
-    gamma, eps, p_max, _ = _check_common(problem, gamma, eps, "theorem2", p_max, 1e-3,
+    gamma, eps, p_max, _ = check_common(problem, gamma, eps, "theorem2", p_max, 1e-3,
                                          what="theorem2_certificate")
     if gamma is None:
         raise ParameterError("gamma must be given to certify a gain")

@@ -161,7 +161,7 @@ def smallest_radius(problem, method="spectrum", *, rtol=1e-3, solver="cvxopt",
     from .solvers import check_solver
 
     problem = as_problem(problem)
-    syn._check_common(problem, None, None, method, p_max, 1e-3)
+    syn.check_common(problem, None, None, method, p_max, 1e-3)
     rtol = as_positive_float(rtol, "rtol")
     lambda_range = as_lambda_range(problem, lambda_range)
     check_solver(solver, solver_options)
@@ -169,10 +169,10 @@ def smallest_radius(problem, method="spectrum", *, rtol=1e-3, solver="cvxopt",
     def feasible(r):
         try:
             if method == "spectrum":
-                syn._spectrum_stabilisable(problem, p_max, max_modes, solver,
+                syn.spectrum_stabilisable(problem, p_max, max_modes, solver,
                                            solver_options, r, lambda_range)
             else:
-                syn._theorem2_stabilisable(problem, None, p_max, solver, solver_options,
+                syn.theorem2_stabilisable(problem, None, p_max, solver, solver_options,
                                            r, lambda_range)
         except InfeasibleError:
             return False

@@ -58,7 +58,7 @@ from .design import Design
 from .quasi_newton import bfgs_weak_wolfe
 
 __all__ = ["tune", "network_norm_and_gradient", "spectral_radius_and_gradient",
-           "observer_start"]
+           "observer_start", "start_list"]
 
 
 def network_norm_and_gradient(problem, F, lams=None, tol=1e-10):
@@ -289,21 +289,21 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
                          radius_max, None if time_limit is None
                          else time.perf_counter() + time_limit)
     t0 = time.perf_counter()
-    start_list = _start_list(problem, F0, starts, n_random, seed)
+    pairs = start_list(problem, F0, starts, n_random, seed)
     deadline = None if time_limit is None else t0 + time_limit
     # with a budget and several starts: a screening round gives each start an
     # equal share of SCREEN_FRACTION of the budget, then the best continues
-    screen = deadline is not None and len(start_list) > 1
+    screen = deadline is not None and len(pairs) > 1
     screen_end = None if deadline is None else \
         (t0 + SCREEN_FRACTION * time_limit if screen else deadline)
     table, designs = [], []
-    for k, (name, F) in enumerate(start_list):
+    for k, (name, F) in enumerate(pairs):
         t1 = time.perf_counter()
         # share what is left of the (screening) budget among the starts still to
         # run; a start reached after the deadline is still evaluated (not tuned),
         # so the result is never worse than the best start
         share = None if deadline is None else t1 + max(screen_end - t1, 0.0) / (
-            len(start_list) - k)
+            len(pairs) - k)
         large = spectrum_route(problem) is not None
         try:
             d = _tune_one(problem, F, maxiter, tol, polish, radius_max, share)
@@ -345,8 +345,10 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
     return best
 
 
-def _start_list(problem, F0, starts, n_random, seed):
-    """The (name, F) pairs of a multi-start."""
+def start_list(problem, F0, starts, n_random, seed):
+    """The (name, F) pairs of a multi-start (:func:`tune`'s `starts`, also used by
+    ``synthesize(method="auto")``): `starts` "auto" or None means F0 (when given),
+    the scalable starts and the observer start, plus `n_random` perturbations."""
     if isinstance(starts, str) or starts is None:
         if starts not in (None, "auto"):
             raise ParameterError(f"starts must be 'auto' or a list of (name, F); got {starts!r}")
