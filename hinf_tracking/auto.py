@@ -81,7 +81,7 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
     >>> d.gamma >= d.achieved_gamma >= d.lower_bound
     True
     """
-    from .synthesis import synthesize
+    from .lmi_design import lmi_synthesize
     from .tuning import start_list, tune
 
     problem = as_problem(problem)
@@ -120,7 +120,7 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
             continue
         t1 = time.perf_counter()
         try:       # the balanced leader first (certified in the original coordinates)
-            d = synthesize(problem, method=route, solver=solver, time_limit=share,
+            d = lmi_synthesize(problem, method=route, solver=solver, time_limit=share,
                            warm_start=False, balance=True, radius=radius)
         except (InfeasibleError, HinfTrackingError, ArithmeticError) as exc:
             record(route + " (balanced)", status=f"failed: {exc}",

@@ -25,6 +25,33 @@ HINT = ("raise gamma, try another eps (or eps=None to optimise it), raise p_max,
         "and check that (C_tilde, A_hat) is detectable")
 
 
+def lmi_slack(what, scale, *, negative=(), positive=(), definite=(), gamma=None,
+              hint=HINT, status="certificate failed"):
+    """The one numpy re-check of LMIs (internal API, used by the certificates, the
+    constrained designs and switching): ``(max eig of negative, -min eig of
+    positive)`` over `scale`, once every LMI holds at the margin
+    ``m = CHECK_MARGIN · scale``.
+
+    Every matrix in `negative` must have its largest eigenvalue below ``-m``, every
+    one in `positive` its smallest above ``m``, and every one in `definite` (the
+    Lyapunov matrices) its smallest above 0.  Returns the slack
+    ``max(max eig(negative), -min eig(positive)) / scale`` (negative: certified);
+    raises :class:`CertificateError` naming `what` otherwise.
+    """
+    need = CHECK_MARGIN * scale
+    top = max((lmi.max_eig(M) for M in negative), default=-np.inf)
+    low = min((lmi.min_eig(M) for M in positive), default=np.inf)
+    lyap = min((lmi.min_eig(M) for M in definite), default=np.inf)
+    if lyap <= 0 or top >= -need or low <= need:
+        at = f" at gamma={gamma:.6g}" if gamma is not None else ""
+        parts = ([f"max eig of the '< 0' LMIs {top:.3g}"] if negative else []) + \
+                ([f"min eig of the '> 0' LMIs {low:.3g}"] if positive else []) + \
+                ([f"min eig of the Lyapunov matrix {lyap:.3g}"] if definite else [])
+        raise CertificateError(f"{what} fail the numpy re-check{at}: {', '.join(parts)}; "
+                               f"required margin {need:.3g}", status=status, hint=hint)
+    return max(top, -low) / scale
+
+
 def mode_certificate(problem, F, gamma):
     """The exact mode norms of F, or CertificateError if one is unstable or above γ.
 
@@ -79,18 +106,11 @@ def certify_theorem2(problem, P, V, eps, gamma):
     scale = max(1.0, float(np.linalg.norm(P, 2)))
     m16, m17 = lmi.theorem2_lmis(lmi.NUMPY, problem, P, V, float(eps), 1.0 / gamma**2,
                                  gamma**2)
-    top = lmi.max_eig(m16)
-    low17 = lmi.min_eig(m17)
-    if lmi.min_eig(P) <= 0 or top >= -CHECK_MARGIN * scale \
-            or low17 <= CHECK_MARGIN * scale:
-        raise CertificateError(
-            f"Theorem 2 LMIs fail the numpy re-check at gamma={gamma:.6g}: "
-            f"max eig (16) = {top:.3g}, min eig (17) = {low17:.3g}, "
-            f"required margin {CHECK_MARGIN * scale:.3g}",
-            status="certificate failed", hint=HINT)
+    slack = lmi_slack("Theorem 2 LMIs", scale, negative=[m16], positive=[m17], definite=[P],
+                      gamma=gamma)
     F = np.linalg.solve(P, V)        # P ≻ 0 was checked above, so P is invertible
     norms = mode_certificate(problem, F, gamma)
-    return F, max(top, -low17) / scale, norms
+    return F, slack, norms
 
 
 def certify_spectrum(problem, G, W, P_list, lams, gamma):
@@ -130,19 +150,15 @@ def certify_spectrum(problem, G, W, P_list, lams, gamma):
     gamma = as_positive_float(gamma, "gamma")
     scale = max([1.0, float(np.linalg.norm(G, 2))]
                 + [float(np.linalg.norm(Pi, 2)) for Pi in P_list])
-    low = min(lmi.min_eig(lmi.spectrum_lmi(lmi.NUMPY, problem, G, W, Pi, lam, gamma))
-              for Pi, lam in zip(P_list, lams))
-    if low <= CHECK_MARGIN * scale:
-        raise CertificateError(
-            f"spectrum LMIs fail the numpy re-check at gamma={gamma:.6g}: min eig "
-            f"{low:.3g}, required margin {CHECK_MARGIN * scale:.3g}",
-            status="certificate failed", hint=HINT)
+    slack = lmi_slack("spectrum LMIs", scale, gamma=gamma, positive=[
+        lmi.spectrum_lmi(lmi.NUMPY, problem, G, W, Pi, lam, gamma)
+        for Pi, lam in zip(P_list, lams)])
     try:
         F = np.linalg.solve(G, W)
     except np.linalg.LinAlgError:
         raise CertificateError("the spectrum solution's G is singular, so F = G⁻¹W does "
                                "not exist", status="certificate failed", hint=HINT) from None
     norms = mode_certificate(problem, F, gamma)
-    return F, -low / scale, norms
+    return F, slack, norms
 
 

@@ -55,7 +55,7 @@ from ._validation import (as_flag, as_positive_float, as_positive_int)
 from .problem import as_gain, as_problem
 from .exceptions import InputTypeError, ParameterError
 
-__all__ = ["link_failures", "LinkFailures", "graph_links", "remove_links", "evaluate_graphs",
+__all__ = ["link_failures", "LinkFailures", "graph_links", "remove_links",
            "DEFAULT_BUDGET", "PROGRESS_MIN_FAILURES"]
 
 #: default number of k-link failures evaluated when k >= 2 (all of them when
@@ -236,7 +236,7 @@ def evaluate_graphs(problem, F, count, graph_at, tol, progress, desc="link failu
     Graphs are made one at a time and only their eigenvalues are kept.
     Undirected connected graphs share one batch of mode norms (Theorem 1);
     directed ones are rebuilt as problems and their norm computed directly.
-    The engine of :func:`link_failures` and of
+    Internal API (not in ``__all__``): the engine of :func:`link_failures` and of
     :func:`hinf_tracking.study.random_failure_case` (`tol` is AB13DD's, `progress`
     as everywhere).
     """

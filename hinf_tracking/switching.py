@@ -83,7 +83,8 @@ from .exceptions import (CertificateError, DimensionError, InfeasibleError,
                          InputTypeError, ParameterError)
 from .family import ModeFamily, unique_eigenvalues
 from .gamma_search import bisect_gamma
-from .solvers import CHECK_MARGIN, check_solver, margin, solve, value
+from .certificates import lmi_slack
+from .solvers import check_solver, margin, solve, value
 
 __all__ = ["certify_switching", "SwitchingCertificate", "network_matrices",
            "FULL_MAX_STATES"]
@@ -230,18 +231,14 @@ def _systems(problems, F, structure):
 
 
 def _numpy_check(systems, Pv, gamma, what):
-    """Smallest eigenvalue over the LMIs at the margin; CertificateError if any fails."""
+    """The LMIs at the margin (:func:`~hinf_tracking.certificates.lmi_slack`): the
+    slack ``-min eig / scale``; CertificateError if any fails."""
     Pv = 0.5 * (Pv + Pv.T)
     scale = max(1.0, float(np.linalg.norm(Pv, 2)))
-    low = min(lmi.min_eig(lmi.bounded_real_lmi(lmi.NUMPY, A, B, C, Pv, gamma))
-              for A, B, C in systems)
-    if lmi.min_eig(Pv) <= 0 or low <= CHECK_MARGIN * scale:
-        raise CertificateError(
-            f"switching bounded-real LMIs ({what}) fail the numpy re-check at "
-            f"gamma={gamma:.6g}: min eig {low:.3g}, required margin "
-            f"{CHECK_MARGIN * scale:.3g}", status="certificate failed",
-            hint="raise gamma or p_max")
-    return low / scale
+    return lmi_slack(f"switching bounded-real LMIs ({what})", scale, gamma=gamma,
+                     definite=[Pv], hint="raise gamma or p_max", positive=[
+                         lmi.bounded_real_lmi(lmi.NUMPY, A, B, C, Pv, gamma)
+                         for A, B, C in systems])
 
 
 def certify_switching(problems, F, gamma=None, solver="cvxopt", *, structure="auto",
@@ -349,16 +346,16 @@ def certify_switching(problems, F, gamma=None, solver="cvxopt", *, structure="au
             raise InfeasibleError(f"no common quadratic certificate at gamma={g:.6g}",
                                   status=rec.status)
         Pv = value(P)
-        low = _numpy_check(systems, Pv, g, structure)
+        slack = _numpy_check(systems, Pv, g, structure)
         if check_network:
             Pn = np.kron(np.eye(problems[0].n_followers), Pv)
-            low = min(low, _numpy_check(networks, Pn, g, "network LMI with I ⊗ P0"))
+            slack = max(slack, _numpy_check(networks, Pn, g, "network LMI with I ⊗ P0"))
         if np.isfinite(g) and np.max(fixed) > g * (1 + GAMMA_RTOL):
             raise CertificateError(
                 f"a graph's own norm {np.max(fixed):.6g} exceeds the certified "
                 f"gamma {g:.6g}: the LMIs cannot hold (numerical trouble)",
                 status="certificate failed")
-        return Candidate(F, g, rec.status, fixed, -low, P=Pv,
+        return Candidate(F, g, rec.status, fixed, slack, P=Pv,
                          details={"solve_seconds": rec.seconds})
 
     try:

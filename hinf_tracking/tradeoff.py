@@ -157,7 +157,7 @@ def smallest_radius(problem, method="spectrum", *, rtol=1e-3, solver="cvxopt",
     >>> bool(0.85 < r < 0.95)
     True
     """
-    from . import synthesis as syn
+    from . import lmi_design as syn
     from .solvers import check_solver
 
     problem = as_problem(problem)

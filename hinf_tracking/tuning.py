@@ -58,7 +58,7 @@ from .design import Design
 from .quasi_newton import bfgs_weak_wolfe
 
 __all__ = ["tune", "network_norm_and_gradient", "spectral_radius_and_gradient",
-           "observer_start", "start_list"]
+           "observer_start"]
 
 
 def network_norm_and_gradient(problem, F, lams=None, tol=1e-10):
@@ -346,9 +346,10 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
 
 
 def start_list(problem, F0, starts, n_random, seed):
-    """The (name, F) pairs of a multi-start (:func:`tune`'s `starts`, also used by
-    ``synthesize(method="auto")``): `starts` "auto" or None means F0 (when given),
-    the scalable starts and the observer start, plus `n_random` perturbations."""
+    """Internal API: the (name, F) pairs of a multi-start (:func:`tune`'s `starts`,
+    also used by ``synthesize(method="auto")``): `starts` "auto" or None means F0
+    (when given), the scalable starts and the observer start, plus `n_random`
+    perturbations."""
     if isinstance(starts, str) or starts is None:
         if starts not in (None, "auto"):
             raise ParameterError(f"starts must be 'auto' or a list of (name, F); got {starts!r}")

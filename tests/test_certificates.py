@@ -3,7 +3,7 @@
 Each certifier of :mod:`hinf_tracking.certificates` is fed a valid solution
 (from ``synthesize``) and then perturbed versions of it; every perturbation
 must raise :class:`CertificateError`.  Finally the solver itself is made to
-return bad points (``hinf_tracking.synthesis.solve`` monkeypatched) and
+return bad points (``hinf_tracking.lmi_design.solve`` monkeypatched) and
 ``synthesize`` must raise instead of returning.
 """
 
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import hinf_tracking as ht
-from hinf_tracking import certificates, synthesis
+from hinf_tracking import certificates, lmi_design
 from hinf_tracking.exceptions import CertificateError, InfeasibleError
 
 
@@ -149,14 +149,14 @@ def test_one_unstable_mode_is_refused(prob):
 # -- the solver returns a bad point: synthesize must not return it -----------------------
 
 class _TamperedSolve:
-    """``synthesis.solve`` that solves honestly, then negates every variable's value
+    """``lmi_design.solve`` that solves honestly, then negates every variable's value
     (a point that fails every LMI re-check), for the γ's `tamper` selects."""
 
     def __init__(self, monkeypatch, tamper=lambda gamma: True):
-        self.real = synthesis.solve
+        self.real = lmi_design.solve
         self.tamper = tamper
         self.tampered, self.honest = [], []
-        monkeypatch.setattr(synthesis, "solve", self)
+        monkeypatch.setattr(lmi_design, "solve", self)
 
     def __call__(self, pproblem, solver, options, gamma=float("nan")):
         rec = self.real(pproblem, solver, options, gamma)
