@@ -93,8 +93,7 @@ from .certificates import certify_spectrum, certify_theorem2
 from .design import Design
 from .gamma_search import GAMMA_CAP
 from .lmi_design import (DEFAULT_P_MAX, RANGE_GRID, certify_spectrum_constrained,
-                         certify_theorem2_constrained, check_common, lmi_synthesize,
-                         spectrum_stabilisable, theorem2_certificate, theorem2_stabilisable)
+                         certify_theorem2_constrained, lmi_synthesize, theorem2_certificate)
 from .solvers import CHECK_MARGIN
 
 __all__ = ["synthesize", "theorem2_certificate", "Design", "certify_theorem2",
