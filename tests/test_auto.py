@@ -59,7 +59,9 @@ def test_default_tune_uses_the_scalable_starts(paper):
 
 def test_tune_time_limit_is_respected(paper):
     d = ht.tune(paper, maxiter=500, time_limit=1.0)
-    assert d.solve_time < 20.0          # the budget, plus the final exact check per start
+    # the budget plus the final exact check of each start (0.7 s in all, measured):
+    # 3 s of slack for a loaded machine, where unbounded tuning takes far longer
+    assert d.solve_time < 1.0 + 3.0
     assert np.isfinite(d.achieved_gamma)
 
 

@@ -87,13 +87,16 @@ def test_rotation_leader_shape_and_errors():
 def test_large_orders_stabilise_and_report_times(order, capsys):
     prob = rotation_problem(order)
     ev = np.linalg.eigvalsh(np.asarray(prob.D_breve))
+    found = set()
     for name, fn in (("dare", dare_start), ("low_gain", low_gain_start),
                      ("hinf_filter", hinf_filter_start)):
         t0 = time.perf_counter()
         try:
             F = fn(prob)
         except InfeasibleError:
-            continue
+            continue            # the H∞-filter start fails at orders 24 and 48 (known)
         with capsys.disabled():
             print(f"\norder {order} {name}: {time.perf_counter() - t0:.2f} s")
         assert max_mode_radius(prob, F, ev) < 1, name
+        found.add(name)
+    assert {"dare", "low_gain"} <= found       # not a test that passes when all fail

@@ -35,8 +35,15 @@ def test_tune_improves_paper_gain_and_keeps_decay_rate(paper, paper_F):
 
 
 def test_tune_from_unstable_start_stabilises_first(paper):
-    d = ht.tune(paper, np.array([[0.0], [0.0], [-0.1]]), radius_max=None)
-    assert np.all(np.isfinite(independent_mode_norms(paper, d.F)))
+    F0 = np.array([[0.0], [0.0], [-0.1]])
+    assert not ht.ModeFamily(paper, F0).is_stabilising()         # really unstable
+    d = ht.tune(paper, F0, radius_max=None)
+    norms = independent_mode_norms(paper, d.F)
+    assert np.all(np.isfinite(norms))
+    assert np.max(norms) == pytest.approx(d.achieved_gamma, rel=1e-8)
+    assert d.details["spectral_radius"] < 1
+    # and as good as a tune from a stabilising gain of the same problem, within 10 %
+    assert d.achieved_gamma <= 1.1 * ht.tune(paper, ht.PAPER_PRINTED["F"]).achieved_gamma
 
 
 def test_tune_bad_radius(paper, paper_F):

@@ -3,9 +3,9 @@
 One table: (call, expected exception, message fragment).  Each row passes one
 bad argument (everything else valid) and expects the exception class of
 :mod:`hinf_tracking.exceptions` for that kind of mistake and a message that
-names the argument.  Rows for modules whose checks are still missing are
-marked ``xfail(strict=True)``: they fail today, and turn the suite red the
-day the check is added without the mark being removed.
+names the argument.  Every row passes today: there is no expected-failure
+row (the checks the table once listed as missing, for bounds, robustness and
+spectral_norm, now exist and are ordinary rows).
 """
 
 import re
@@ -782,12 +782,8 @@ ROWS = [
 ]
 
 
-def _gap(reason):
-    return pytest.mark.xfail(strict=True, reason=reason)
-
-
-#: checks still missing in modules owned elsewhere: each row fails today
-GAPS = [
+#: the bounds, robustness and spectral_norm rows (once listed as missing checks)
+ROWS += [
     # bounds: problem checks and one radius message
     pytest.param("single_mode_lower_bound problem=None",
                  lambda: bounds.single_mode_lower_bound(None), InputTypeError,
@@ -830,8 +826,7 @@ GAPS = [
 
 
 def _ids(rows):
-    return [r[0] if isinstance(r, tuple) and not hasattr(r, "marks") else r.values[0]
-            for r in rows]
+    return [r.values[0] if hasattr(r, "values") else r[0] for r in rows]
 
 
 @pytest.fixture(autouse=True)
@@ -840,7 +835,7 @@ def close_figures():
     plt.close("all")
 
 
-@pytest.mark.parametrize("name, call, exc, fragment", ROWS + GAPS, ids=_ids(ROWS + GAPS))
+@pytest.mark.parametrize("name, call, exc, fragment", ROWS, ids=_ids(ROWS))
 def test_bad_argument_is_refused(name, call, exc, fragment):
     with pytest.raises(exc, match=re.escape(fragment)) as info:
         call()
@@ -853,7 +848,7 @@ def test_every_public_function_of_these_modules_has_a_row():
 
     from hinf_tracking import modes, network
 
-    names = " ".join(_ids(ROWS + GAPS))          # a strict-xfail row counts as a row
+    names = " ".join(_ids(ROWS))
     #: result containers and exceptions: they take no user input to check
     results = ("LowerBound", "LinkFailures", "SwitchingCertificate", "NetworkNorm",
                "InexactNormError")
