@@ -156,7 +156,7 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
                                                     for r in report),
             hint="raise time_limit, or check that (C_tilde, A_hat) is detectable")
     best = min(designs, key=lambda d: d.gamma)
-    best.details["auto_report"] = report
-    best.status = f"auto (best of {len(designs)} certified designs): {best.status}"
-    best.solve_time = time.perf_counter() - t0
-    return best
+    return best.replace(details={**best.details, "auto_report": report},
+                        status=f"auto (best of {len(designs)} certified designs): "
+                               f"{best.status}",
+                        solve_time=time.perf_counter() - t0)

@@ -234,10 +234,10 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
             f"lower bound for any gain: {_fmt(designs[0].lower_bound)})")
         rows = [[d.method + (" (gamma fixed)" if i == 0 and gamma is not None else ""),
                  _fmt(d.gamma),
-                 _fmt(d.achieved_gamma), _fmt(d.optimality_gap), _fmt(d.spectral_radius, 6),
+                 _fmt(d.achieved_gamma), _fmt(d.optimality_ratio), _fmt(d.spectral_radius, 6),
                  f"{d.solve_time:.3f}", _fmt(d.F)] for i, d in enumerate(designs)]
         say(_table(rows, ["method", "certified gamma", "achieved gamma",
-                          "gap (achieved / lower bound)", "spectral radius", "time (s)",
+                          "ratio (achieved / lower bound)", "spectral radius", "time (s)",
                           "F"]))
 
     progress("per-mode and network H∞ norms")

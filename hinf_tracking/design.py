@@ -10,6 +10,7 @@ any solver object.
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Optional
+import warnings
 import weakref
 
 import numpy as np
@@ -98,27 +99,68 @@ class Design:
     def __init__(self, problem, F, gamma, method, status, norms, *, P=None, V=None,
                  eps=None, p_max=None, lmi_margin=None, solve_time=0.0, iterations=0,
                  details=None):
-        self.problem = problem
-        self.F = np.asarray(F, dtype=float)
-        self.gamma = float(gamma)
-        self.method = method
-        self.status = status
-        self.mode_norms = np.asarray(norms, dtype=float)
-        self.achieved_gamma = float(np.max(self.mode_norms))
-        self.P = P
-        self.V = V
-        self.eps = None if eps is None else float(eps)
-        self.p_max = p_max
-        self.lmi_margin = lmi_margin
-        self.solve_time = float(solve_time)
-        self.iterations = int(iterations)
-        self.details = dict(details or {})
+        set_ = object.__setattr__
+        set_(self, "problem", problem)
+        set_(self, "F", _readonly(np.array(F, dtype=float)))
+        set_(self, "gamma", float(gamma))
+        set_(self, "method", method)
+        set_(self, "status", status)
+        set_(self, "mode_norms", _readonly(np.array(norms, dtype=float)))
+        set_(self, "achieved_gamma", float(np.max(self.mode_norms)))
+        set_(self, "P", P)
+        set_(self, "V", V)
+        set_(self, "eps", None if eps is None else float(eps))
+        set_(self, "p_max", p_max)
+        set_(self, "lmi_margin", lmi_margin)
+        set_(self, "solve_time", float(solve_time))
+        set_(self, "iterations", int(iterations))
+        set_(self, "details", MappingProxyType(dict(details or {})))
         mats = [P] if P is not None else list(self.details.get("P_i", []))
         if mats:
-            self.p_norm = max(float(np.linalg.norm(M, 2)) for M in mats)
-            self.p_cond = max(float(np.linalg.cond(M)) for M in mats)
+            set_(self, "p_norm", max(float(np.linalg.norm(M, 2)) for M in mats))
+            set_(self, "p_cond", max(float(np.linalg.cond(M)) for M in mats))
         else:
-            self.p_norm = self.p_cond = None
+            set_(self, "p_norm", None)
+            set_(self, "p_cond", None)
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f"Design is immutable: cannot set {name!r}. Use "
+                             f"design.replace({name}=...) for a new Design")
+
+    def __delattr__(self, name):
+        raise AttributeError(f"Design is immutable: cannot delete {name!r}")
+
+    def replace(self, **changes):
+        """A new Design with `changes` (``F``, ``gamma``, ``status``, ``details``, ...).
+
+        ``details`` replaces the whole mapping; pass ``details={**d.details, key:
+        value}`` to add one entry.  ``mode_norms`` (spelled ``norms`` in the
+        constructor) may be changed too; ``achieved_gamma``, ``p_norm`` and
+        ``p_cond`` are recomputed.
+
+        Examples
+        --------
+        >>> import hinf_tracking as ht
+        >>> d = ht.tune(ht.paper_example(), ht.PAPER_PRINTED["F"], maxiter=5)
+        >>> d2 = d.replace(status="reviewed", details={**d.details, "note": "ok"})
+        >>> d2.status, d2.details["note"], d.status == "reviewed"
+        ('reviewed', 'ok', False)
+        """
+        fields = dict(problem=self.problem, F=self.F, gamma=self.gamma, method=self.method,
+                      status=self.status, norms=self.mode_norms, P=self.P, V=self.V,
+                      eps=self.eps, p_max=self.p_max, lmi_margin=self.lmi_margin,
+                      solve_time=self.solve_time, iterations=self.iterations,
+                      details=dict(self.details))
+        if "mode_norms" in changes:
+            changes["norms"] = changes.pop("mode_norms")
+        unknown = sorted(set(changes) - set(fields))
+        if unknown:
+            raise TypeError(f"Design.replace() got unknown fields {unknown}; expected some "
+                            f"of {sorted(fields)}")
+        fields.update(changes)
+        problem, F, gamma, method, status, norms = (fields.pop(k) for k in (
+            "problem", "F", "gamma", "method", "status", "norms"))
+        return Design(problem, F, gamma, method, status, norms, **fields)
 
     @property
     def lower_bound(self):
@@ -132,10 +174,18 @@ class Design:
         return _lower_bound(self.problem)
 
     @property
-    def optimality_gap(self):
+    def optimality_ratio(self):
         """``achieved_gamma / lower_bound`` (>= 1; 1 would be optimal)."""
         lb = self.lower_bound
         return float(self.achieved_gamma / lb) if lb > 0 else float("inf")
+
+    @property
+    def optimality_gap(self):
+        """Deprecated name of :attr:`optimality_ratio` (it is a ratio, not a gap)."""
+        warnings.warn("Design.optimality_gap is deprecated: use Design.optimality_ratio "
+                      "(the same number, achieved_gamma / lower_bound)", DeprecationWarning,
+                      stacklevel=2)
+        return self.optimality_ratio
 
     @property
     def spectral_radius(self):
@@ -154,7 +204,7 @@ class Design:
                 "lmi_margin": self.lmi_margin, "solve_time": self.solve_time,
                 "iterations": self.iterations,
                 "spectral_radius": self.spectral_radius,
-                "lower_bound": self.lower_bound, "optimality_gap": self.optimality_gap,
+                "lower_bound": self.lower_bound, "optimality_ratio": self.optimality_ratio,
                 "mode_norms": self.mode_norms.tolist()}
 
     def __repr__(self):
@@ -167,6 +217,11 @@ class Design:
 
 
 _LOWER_BOUNDS = weakref.WeakKeyDictionary()
+
+
+def _readonly(arr):
+    arr.flags.writeable = False
+    return arr
 
 
 def _lower_bound(problem):

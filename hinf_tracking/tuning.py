@@ -312,7 +312,7 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
             table.append({"start": name, "start_norm": start_norm, "tuned_norm": np.inf,
                           "seconds": time.perf_counter() - t1, "status": str(exc)})
             continue
-        d.details["start"] = name
+        d = d.replace(details={**d.details, "start": name})
         designs.append(d)
         # the run's own exact norm of its start (every distinct mode, small graphs)
         table.append({"start": name, "start_norm": np.nan if large else d.details["f0"],
@@ -334,15 +334,13 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
                       "tuned_norm": more.achieved_gamma,
                       "seconds": time.perf_counter() - t1, "status": "ok"})
         if more.gamma < best.gamma:
-            more.details["F0"] = best.details["F0"]
-            more.details["f0"] = best.details["f0"]
-            more.details["start"] = name
-            more.status = f"{name} screened to {best.achieved_gamma:.6g}, then " + more.status
-            best = more
-    best.details["starts"] = table
-    best.solve_time = time.perf_counter() - t0
-    best.status = f"best of {len(designs)} starts: " + best.status
-    return best
+            best = more.replace(
+                details={**more.details, "F0": best.details["F0"], "f0": best.details["f0"],
+                         "start": name},
+                status=f"{name} screened to {best.achieved_gamma:.6g}, then " + more.status)
+    return best.replace(details={**best.details, "starts": table},
+                        solve_time=time.perf_counter() - t0,
+                        status=f"best of {len(designs)} starts: " + best.status)
 
 
 def start_list(problem, F0, starts, n_random, seed):

@@ -30,7 +30,7 @@ def test_lower_bound_on_the_paper_example_is_the_first_markov_parameter(paper):
     d = ht.tune(paper, ht.PAPER_PRINTED["F"], maxiter=20)
     assert d.lower_bound == pytest.approx(ref, rel=1e-9)
     assert d.lower_bound <= d.achieved_gamma
-    assert d.optimality_gap == pytest.approx(d.achieved_gamma / ref)
+    assert d.optimality_ratio == pytest.approx(d.achieved_gamma / ref)
     assert d.summary()["lower_bound"] == d.lower_bound
 
 
