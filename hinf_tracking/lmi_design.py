@@ -300,6 +300,15 @@ def _spectrum_lams(problem, max_modes, lambda_range=None):
     return np.array([lo, hi]), True
 
 
+def _symmetric_family(pc, name, n, lams, affine):
+    """One symmetric n x n matrix per λ: ``name0 + λ name1`` when `affine` (the LMIs
+    are affine in λ), else the variables ``name0, name1, ...``, one per λ."""
+    if affine:
+        V0, V1 = pc.SymmetricVariable(f"{name}0", n), pc.SymmetricVariable(f"{name}1", n)
+        return [V0 + float(lam) * V1 for lam in lams]
+    return [pc.SymmetricVariable(f"{name}{k}", n) for k in range(lams.size)]
+
+
 def _spectrum_problem(problem, gamma, p_max, lams, affine, radius):
     """PICOS problem of the spectrum design at γ (``inf``: stability only).
 
@@ -314,11 +323,7 @@ def _spectrum_problem(problem, gamma, p_max, lams, affine, radius):
     pp = pc.Problem()
     G = pc.RealVariable("G", (n, n))
     W = pc.RealVariable("W", (n, my))
-    if affine:
-        P0, P1 = pc.SymmetricVariable("P0", n), pc.SymmetricVariable("P1", n)
-        Ps = [P0 + float(lam) * P1 for lam in lams]
-    else:
-        Ps = [pc.SymmetricVariable(f"P{k}", n) for k in range(lams.size)]
+    Ps = _symmetric_family(pc, "P", n, lams, affine)
     for Pi, lam in zip(Ps, lams):
         M = lmi.spectrum_lmi(alg, problem, G, W, Pi, float(lam), gamma)
         pp.add_constraint(M >> delta * np.eye(M.shape[0]))
@@ -327,11 +332,7 @@ def _spectrum_problem(problem, gamma, p_max, lams, affine, radius):
                       >> 0)
     Xs = []
     if radius is not None:
-        if affine:
-            X0, X1 = pc.SymmetricVariable("X0", n), pc.SymmetricVariable("X1", n)
-            Xs = [X0 + float(lam) * X1 for lam in lams]
-        else:
-            Xs = [pc.SymmetricVariable(f"X{k}", n) for k in range(lams.size)]
+        Xs = _symmetric_family(pc, "X", n, lams, affine)
         for X, lam in zip(Xs, lams):
             M = lmi.spectrum_radius_lmi(alg, problem, G, W, X, float(lam), radius)
             pp.add_constraint(M >> delta * np.eye(M.shape[0]))
