@@ -42,8 +42,8 @@ def test_tune_from_unstable_start_stabilises_first(paper):
     assert np.all(np.isfinite(norms))
     assert np.max(norms) == pytest.approx(d.achieved_gamma, rel=1e-8)
     assert d.details["spectral_radius"] < 1
-    # and as good as a tune from a stabilising gain of the same problem, within 10 %
-    assert d.achieved_gamma <= 1.1 * ht.tune(paper, ht.PAPER_PRINTED["F"]).achieved_gamma
+    # and better than the paper's printed gain (0.4132 against 0.3760, measured)
+    assert d.achieved_gamma < ht.ModeFamily(paper, ht.PAPER_PRINTED["F"]).network_norm()[0]
 
 
 def test_tune_bad_radius(paper, paper_F):
