@@ -69,15 +69,17 @@ points of it); the other poles of the block, and every pole of a block off the
 boundary, are classed by the sign of ``d_k = 1 - |λ_k|`` (discrete time) or
 ``d_k = -Re λ_k`` (continuous time).
 
-References
-----------
-.. [1] D. Hinrichsen and A. J. Pritchard, "Stability radii of linear systems",
-   Systems & Control Letters 7, 1-10, 1986.
-.. [2] R. Byers, "A bisection method for measuring the distance of a stable
-   matrix to the unstable matrices", SIAM J. Sci. Stat. Comput. 9, 875-881, 1988.
-.. [3] L. N. Trefethen and M. Embree, *Spectra and Pseudospectra*, Princeton, 2005
-   (Bauer–Fike, §52; the pseudospectra of Jordan blocks, §7).
-.. [4] E. E. Osborne, "On pre-conditioning of matrices", J. ACM 7, 338-345, 1960.
+Sources
+-------
+- D. Hinrichsen and A. J. Pritchard, "Stability radii of linear systems",
+  Systems & Control Letters 7, 1-10, 1986 (the distance to instability).
+- R. Byers, "A bisection method for measuring the distance of a stable matrix to
+  the unstable matrices", SIAM J. Sci. Stat. Comput. 9, 875-881, 1988 (the
+  level-set test).
+- L. N. Trefethen and M. Embree, *Spectra and Pseudospectra*, Princeton, 2005
+  (Bauer–Fike, §52; the pseudospectra of Jordan blocks, §7).
+- E. E. Osborne, "On pre-conditioning of matrices", J. ACM 7, 338-345, 1960
+  (balancing).
 """
 
 from dataclasses import dataclass
