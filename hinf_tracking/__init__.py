@@ -10,6 +10,8 @@ receives from node j (see :mod:`hinf_tracking.topology`).
 
 __version__ = "0.1.0"
 
+import importlib
+
 from . import (bounds, certificates, exceptions, family, graphs, robustness, scaling,
                spectral_norm, spectrum, stability, starts, study, switching, topology, tradeoff,
                tuning)
@@ -44,3 +46,17 @@ __all__ = [
     "robustness", "scaling", "spectral_norm", "spectrum", "starts", "study", "switching",
     "stability", "is_stable", "stability_report",
 ] + exceptions.__all__
+
+#: submodules imported on first attribute access (``ht.plots`` needs no import of
+#: its own; importing the package does not import matplotlib's pyplot or the CLI)
+_LAZY_SUBMODULES = ("plots", "cli", "spec")
+
+
+def __getattr__(name):
+    if name in _LAZY_SUBMODULES:
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY_SUBMODULES))

@@ -87,3 +87,13 @@ def test_core_alone_in_a_clean_venv(tmp_path):
         assert probe.returncode != 0, f"{name} was installed with the core"
     out = _run(python, textwrap.dedent(CORE_USE), timeout=600)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_plots_cli_and_spec_load_on_first_use():
+    code = ("import sys, hinf_tracking as ht\n"
+            "assert 'hinf_tracking.plots' not in sys.modules\n"
+            "assert callable(ht.plots.plot_states) and callable(ht.spec.problem_from_spec)\n"
+            "assert 'plots' in dir(ht) and ht.cli.main\n"
+            "try:\n    ht.no_such_name\nexcept AttributeError:\n    print('ok')\n")
+    out = _run(sys.executable, code, timeout=120)
+    assert out.returncode == 0 and "ok" in out.stdout, out.stdout + out.stderr
