@@ -77,9 +77,12 @@ def design_auto(problem, time_limit=60.0, solver="cvxopt", radius=None):
     Examples
     --------
     >>> import hinf_tracking as ht
-    >>> d = ht.synthesize(ht.paper_example(), method="auto", time_limit=20)
+    >>> d = ht.synthesize(ht.paper_example(), method="auto", time_limit=5)
     >>> d.gamma >= d.achieved_gamma >= d.lower_bound
     True
+
+    (A 5 s budget keeps this example quick; every route within 30 s is
+    ``tests/test_auto.py``'s.)
     """
     from .lmi_design import lmi_synthesize
     from .tuning import start_list, tune
