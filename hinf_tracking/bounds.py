@@ -133,7 +133,8 @@ class LowerBound:
         ``markov_bound``, ``regular``, ``invariant_zeros``, ``normal_rank``,
         ``radius``, ``spectral_radius`` (of ``Â - LC̃``), the bisection
         ``history`` and ``sweep``, and for the LMI ``lmi_gamma``,
-        ``lmi_margin``, ``p_max``, ``status``.
+        ``lmi_margin`` (``-λ_min/max(1, ‖P‖₂)``: negative when certified, as
+        :attr:`Design.lmi_margin`), ``p_max``, ``status``.
     solve_time : float
         Wall-clock seconds.
     """
@@ -495,7 +496,8 @@ def _riccati_route(problem, radius, rtol):
 def _lmi_route(problem, radius, p_max, solver, options):
     import picos as pc
 
-    from .solvers import check_solver, solve
+    from .certificates import lmi_slack
+    from .solvers import check_solver, margin, solve
 
     check_solver(solver, options)
     A = problem.leader_A / radius
@@ -503,7 +505,7 @@ def _lmi_route(problem, radius, p_max, solver, options):
     cs = float(np.linalg.norm(problem.C, 2)) or 1.0
     C = problem.C / cs                     # γ is O(1) in the SDP
     n, my, mw, p = A.shape[0], Ct.shape[0], B.shape[1], C.shape[0]
-    delta = 2e-9 * max(1.0, p_max)
+    delta = margin(p_max)
 
     def lmi(alg_block, P, Y, g, mul, T):
         PA = mul(P, A) - mul(Y, Ct)
@@ -531,13 +533,9 @@ def _lmi_route(problem, radius, p_max, solver, options):
     Yv = np.atleast_2d(np.array(Y.value, dtype=float)).reshape(n, my)
     gv = float(g.value)
     Mv = lmi(np.block, Pv, Yv, gv, lambda X, K: X @ K, lambda X: X.T)
-    margin = float(np.linalg.eigvalsh(0.5 * (Mv + Mv.T))[0])
-    if margin <= 1e-9 * max(1.0, float(np.linalg.norm(Pv, 2))) or \
-            np.linalg.eigvalsh(Pv)[0] <= 0:
-        raise CertificateError(
-            f"the LMI solution fails the numpy re-check: min eigenvalue {margin:.3g}, "
-            f"expected > {1e-9 * max(1.0, float(np.linalg.norm(Pv, 2))):.3g}",
-            status=status, hint="raise p_max or use method='riccati'")
+    slack = lmi_slack("the bounded-real LMI of Â - L C̃", max(1.0, float(np.linalg.norm(Pv, 2))),
+                      positive=[Mv], definite=[Pv], status=status,
+                      hint="raise p_max or use method='riccati'")
     L = radius * np.linalg.solve(Pv, Yv)
     norm, rho = _exact(problem, L, radius)
     lmi_gamma = cs * np.sqrt(max(gv, 0.0))
@@ -545,7 +543,7 @@ def _lmi_route(problem, radius, p_max, solver, options):
         raise CertificateError(
             f"the LMI certifies gamma = {lmi_gamma:.6g} but the exact norm of its gain "
             f"is {norm:.6g}", status=status, hint="raise p_max or use method='riccati'")
-    info = {"lmi_gamma": lmi_gamma, "lmi_margin": margin, "p_max": p_max,
+    info = {"lmi_gamma": lmi_gamma, "lmi_margin": slack, "p_max": p_max,
             "p_norm": float(np.linalg.norm(Pv, 2)), "status": status,
             "spectral_radius": rho}
     return norm, L, info
