@@ -54,8 +54,8 @@ import scipy.sparse as sp
 
 from . import topology as _topology
 from ._progress import progress_iter, wants_bar
-from ._validation import (as_flag, as_nonneg_int, as_positive_float, as_shaped_array,
-                          as_str_choice)
+from ._validation import (as_dt_value, as_flag, as_nonneg_int, as_positive_float,
+                          as_shaped_array, as_str_choice)
 from .problem import as_gain, as_problem
 from .exceptions import (DimensionError, HinfTrackingError, InputTypeError,
                          ParameterError, SpanningTreeError)
@@ -130,8 +130,39 @@ class Simulation:
     @property
     def time(self):
         """Sample times: k for ``dt=True``, k*dt otherwise."""
-        k = np.arange(self.steps + 1)
-        return k if self.dt is True else k * self.dt
+        return np.arange(self.steps + 1) * as_dt_value(self.dt)
+
+    def plot(self, kind="tracking_error", *, ax=None, **kwargs):
+        """Plot the run, as python-control 0.10's results do; returns a ControlPlot.
+
+        Parameters
+        ----------
+        kind : {"tracking_error", "states", "energy"}
+            :func:`~hinf_tracking.plots.plot_tracking_error` (the paper's Fig. 5),
+            :func:`~hinf_tracking.plots.plot_states` (Figs. 2-4; pass ``block=``)
+            or :func:`~hinf_tracking.plots.plot_energy` (Fig. 6; pass ``gamma=``).
+        ax : matplotlib.axes.Axes, optional
+        **kwargs
+            The chosen function's own keywords (``block``, ``component``,
+            ``log``, ``gamma``).
+
+        Examples
+        --------
+        >>> import numpy as np, hinf_tracking as ht
+        >>> prob = ht.paper_example()
+        >>> sim = ht.simulate(prob, ht.PAPER_PRINTED["F"], 50, np.ones(3))
+        >>> cplt = sim.plot()                       # E(k), log scale
+        >>> type(cplt).__name__
+        'ControlPlot'
+        """
+        from . import plots
+
+        funcs = {"tracking_error": plots.plot_tracking_error, "states": plots.plot_states,
+                 "energy": plots.plot_energy}
+        if kind not in funcs:
+            raise ParameterError(f"kind must be one of {', '.join(map(repr, funcs))}; "
+                                 f"got {kind!r}")
+        return funcs[kind](self, ax=ax, **kwargs)
 
     def to_response(self, sysname="tracking network", title=None):
         """The run as a :class:`control.TimeResponseData` (time on the last axis).

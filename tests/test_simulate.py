@@ -651,3 +651,21 @@ def test_agents_match_network_random_graphs(graph, seed, make_directed):
                       rng.standard_normal((prob.n_followers, 2, 1)), disturbance=w)
     rho_net = network_response(prob, F, sim.rho[0], w)
     np.testing.assert_allclose(sim.rho, rho_net, atol=1e-8 * max(1, np.abs(rho_net).max()))
+
+
+def test_simulation_plot_delegates_to_the_plots(paper, paper_F):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sim = ht.simulate(paper, paper_F, 30, np.ones(paper.order))
+    for kind, kw in (("tracking_error", {}), ("states", {"block": 3}),
+                     ("energy", {"gamma": 1.0})):
+        fig, ax = plt.subplots()
+        cplt = sim.plot(kind, ax=ax, **kw)
+        assert type(cplt).__name__ == "ControlPlot" and cplt.lines.size >= 1
+        assert ax.has_data()
+        plt.close(fig)
+    with pytest.raises(ParameterError, match="kind must be one of"):
+        sim.plot("bode")
+    assert np.array_equal(sim.time, np.arange(31))
