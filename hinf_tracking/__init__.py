@@ -29,6 +29,7 @@ from .synthesis import synthesize, theorem2_certificate
 from .tuning import tune
 from .bounds import single_mode_lower_bound
 from .robustness import link_failures
+from .brackets import NormBracket
 from .spectral_norm import NetworkNorm, network_norm
 from .spectrum import BreveSpectrum
 from .study import run_study
@@ -44,7 +45,7 @@ __all__ = [
     "single_mode_lower_bound", "link_failures", "NetworkNorm", "network_norm",
     "BreveSpectrum", "run_study", "certify_switching", "tradeoff", "bounds", "graphs",
     "robustness", "scaling", "spectral_norm", "spectrum", "starts", "study", "switching",
-    "stability", "is_stable", "stability_report",
+    "stability", "is_stable", "stability_report", "NormBracket",
 ] + exceptions.__all__
 
 #: submodules imported on first attribute access (``ht.plots`` needs no import of

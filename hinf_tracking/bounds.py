@@ -81,6 +81,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ._constants import EPS, GAMMA_RTOL
+from .brackets import NormBracket
 from ._riccati import kalman_gain
 from ._threads import single_threaded_blas
 from ._validation import as_positive_float, as_radius, as_str_choice
@@ -109,7 +110,7 @@ _MAX_PROBES = 80
 
 
 @dataclass(frozen=True, eq=False)
-class LowerBound:
+class LowerBound(NormBracket):
     """γ_single with an honest bracket.
 
     Attributes
@@ -149,10 +150,9 @@ class LowerBound:
 
     @property
     def relative_gap(self):
-        """``upper / lower - 1`` (inf when lower is 0 and upper is not)."""
-        if self.lower > 0:
-            return self.upper / self.lower - 1.0
-        return 0.0 if self.upper == 0 else float("inf")
+        """``upper / lower - 1``: :attr:`relative_width` (the shared name) under its
+        older name."""
+        return self.relative_width
 
 
 # -- system data ----------------------------------------------------------------------

@@ -59,6 +59,7 @@ from ._spectrum_sources import _source
 from ._progress import progress_bar
 from ._validation import (as_positive_float, as_positive_int, as_progress)
 from .problem import as_problem, require_undirected
+from .brackets import NormBracket
 from .exceptions import InexactNormError, InputTypeError, ParameterError
 
 __all__ = ["network_norm", "NetworkNorm", "spectrum_route",
@@ -69,7 +70,7 @@ _SAFETY = 1e-9      # relative allowance in every comparison with `best`
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class NetworkNorm:
+class NetworkNorm(NormBracket):
     """How the network norm was obtained, and what is proven.
 
     Attributes
@@ -111,13 +112,6 @@ class NetworkNorm:
     def exact(self):
         """Whether `lower == upper` is proven."""
         return self.kind == "exact"
-
-    @property
-    def relative_width(self):
-        """``(upper - lower) / lower`` (0 when exact)."""
-        if self.exact or self.upper == self.lower:
-            return 0.0
-        return float((self.upper - self.lower) / self.lower) if self.lower > 0 else np.inf
 
     @property
     def value(self):

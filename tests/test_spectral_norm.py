@@ -313,3 +313,15 @@ def test_analytically_known_spectrum_at_1e5_followers():
     res = ht.NetworkClosedLoop(prob, F_PAPER).norm_report()
     assert res.lower <= ref * (1 + 1e-9) and ref <= res.upper * (1 + 1e-9)
     assert res.relative_width <= 1e-6
+
+
+def test_network_norm_and_lower_bound_share_one_bracket_type(paper, paper_F):
+    res = network_norm(ht.ModeFamily(paper, paper_F))
+    lb = ht.single_mode_lower_bound(paper)
+    for r in (res, lb):
+        assert isinstance(r, ht.NormBracket)
+        assert r.bracket == (r.lower, r.upper) and r.contains(r.upper)
+        assert not r.contains(r.upper * (1 + 1e-6) + 1e-300)
+    assert res.exact and res.relative_width == 0.0
+    assert lb.relative_gap == lb.relative_width >= 0.0
+    assert lb.lower <= res.value                    # no gain F beats γ_single's proven end
