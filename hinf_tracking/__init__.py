@@ -13,8 +13,8 @@ __version__ = "0.1.0"
 import importlib
 
 from . import (bounds, certificates, exceptions, family, graphs, robustness, scaling,
-               spectral_norm, spectrum, stability, starts, study, switching, topology, tradeoff,
-               tuning)
+               simulation, spectral_norm, spectrum, stability, starts, study, switching,
+               topology, tradeoffs, tuning)
 from .exceptions import *  # noqa: F401,F403  (every error class at top level)
 from .examples import PAPER_ADJACENCY, PAPER_LEADER_A, PAPER_PRINTED, paper_example
 from .family import ModeFamily
@@ -23,7 +23,7 @@ from .network import Agreement, NetworkClosedLoop
 from .norms import hinfnorm
 from .stability import is_stable, stability_report
 from .problem import TrackingProblem
-from .simulate import Simulation, paper_disturbance, simulate
+from .simulation import Simulation, paper_disturbance, simulate
 from .design import Design
 from .synthesis import synthesize, theorem2_certificate
 from .tuning import tune
@@ -34,7 +34,7 @@ from .spectral_norm import NetworkNorm, network_norm
 from .spectrum import BreveSpectrum
 from .study import run_study
 from .switching import certify_switching
-from .tradeoff import tradeoff
+from .tradeoffs import tradeoff
 
 __all__ = [
     "TrackingProblem", "paper_example", "PAPER_PRINTED", "PAPER_ADJACENCY",
@@ -45,7 +45,7 @@ __all__ = [
     "single_mode_lower_bound", "link_failures", "NetworkNorm", "network_norm",
     "BreveSpectrum", "run_study", "certify_switching", "tradeoff", "bounds", "graphs",
     "robustness", "scaling", "spectral_norm", "spectrum", "starts", "study", "switching",
-    "stability", "is_stable", "stability_report", "NormBracket",
+    "stability", "is_stable", "stability_report", "NormBracket", "simulation", "tradeoffs",
 ] + exceptions.__all__
 
 #: submodules imported on first attribute access (``ht.plots`` needs no import of

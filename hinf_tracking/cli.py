@@ -134,7 +134,7 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
 
     from . import plots
     from .network import NetworkClosedLoop
-    from .simulate import paper_disturbance, simulate
+    from .simulation import paper_disturbance, simulate
     from .synthesis import synthesize
     from .tuning import tune
 

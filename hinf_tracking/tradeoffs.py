@@ -81,7 +81,7 @@ def tradeoff(problem, radii, method="spectrum", tune=True, *, solver="cvxopt", r
     Examples
     --------
     >>> import hinf_tracking as ht
-    >>> from hinf_tracking.tradeoff import tradeoff
+    >>> from hinf_tracking.tradeoffs import tradeoff
     >>> df = tradeoff(ht.paper_example(), [0.05, 0.97], tune=False, rtol=2e-2,
     ...               warm_start=False)
     >>> df["status"].tolist()
@@ -152,7 +152,7 @@ def smallest_radius(problem, method="spectrum", *, rtol=1e-3, solver="cvxopt",
     Examples
     --------
     >>> import hinf_tracking as ht
-    >>> from hinf_tracking.tradeoff import smallest_radius
+    >>> from hinf_tracking.tradeoffs import smallest_radius
     >>> r = smallest_radius(ht.paper_example(), rtol=1e-2)
     >>> bool(0.85 < r < 0.95)
     True
