@@ -74,8 +74,9 @@ def _eigen_residuals(A, ev, X):
 
 
 def _bauer_fike(X, Y, res, level):
-    """One radius for all poles: ``‖P‖_2 <= ‖Y‖_F (level ‖X‖_F + ‖R‖_F)``; NaN (from a
-    singular X) compares false, so it decides nothing.  (Unit columns: ‖X‖_F = √n.)"""
+    """One radius for all poles: ``‖P‖_2 <= ‖Y‖_F (level ‖X‖_F + ‖R‖_F)``; NaN
+    (from a singular X) compares false, so it decides nothing.  (Unit columns:
+    ‖X‖_F = √n.)"""
     return np.linalg.norm(Y, axis=(-2, -1)) * (
         level * np.sqrt(X.shape[-1]) + np.linalg.norm(res, axis=-1))
 

@@ -381,14 +381,13 @@ def as_lambda_pair(lambda_range):
 def as_fraction(value, name, low_open=False):
     """A real number in [0, 1] (in (0, 1] with ``low_open``): a pinned fraction or an
     edge probability (the one check of the graph generators and the studies)."""
+    interval = "(0, 1]" if low_open else "[0, 1]"
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise InputTypeError(f"{name} must be a real number in {'(0, 1]' if low_open else '[0, 1]'}"
-                             f", got {value!r}")
+        raise InputTypeError(f"{name} must be a real number in {interval}, got {value!r}")
     value = float(value)
     ok = (0.0 < value <= 1.0) if low_open else (0.0 <= value <= 1.0)
     if not ok:
-        raise ParameterError(
-            f"{name} must be in {'(0, 1]' if low_open else '[0, 1]'}, got {value}")
+        raise ParameterError(f"{name} must be in {interval}, got {value}")
     return value
 
 
