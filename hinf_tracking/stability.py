@@ -24,36 +24,45 @@ Pritchard; Byers)
 
     β(A) = min over the boundary of σ_min(zI - A).
 
-Two facts make this invariant under a diagonal similarity ``T A T⁻¹``, which
-changes ``‖A‖`` and ``β`` but not the problem:
+How it is decided, cheapest first:
 
-* *Exact zeros are structure, not rounding.*  A is split into its irreducible
-  diagonal blocks (the strongly connected components of its sparsity graph,
-  a permutation to block-triangular form); its spectrum is the union of
-  theirs, and each block is judged on its own.  A Jordan block, a delay line
-  or an FIR filter is triangular, so every pole is judged alone, at its own
-  (exact) value: a defective pole at 0.5 is as stable as a simple one.
-* *Each irreducible block is balanced* (LAPACK xGEBAL, powers of two: an exact
-  similarity), which for an irreducible matrix comes close to the diagonal
-  scaling of least norm (Osborne, 1960); δ and β are measured there.
-
-A block passes at once when a Bauer–Fike certificate shows that Λ_δ avoids
-the boundary: with computed eigenvectors X and residual R = AX - XΛ, every
-eigenvalue of any ``A + E``, ``‖E‖ <= δ``, lies within
-``r = ‖X⁻¹‖_F (δ ‖X‖_F + ‖R‖_F)`` of a computed one (an inclusion theorem, not
-a first-order estimate), so ``|d_k| > r`` for every pole decides it.  This is
-how almost every system is decided, batched over stacks of matrices.
-
-Otherwise (defective, clustered or strongly non-normal blocks) β is bounded by
-a Lipschitz branch and bound on the boundary: σ_min(zI - A) changes by at most
-``|z - z'|``, so the values at the ends of an interval bound it from below
-over the interval.  Intervals whose lower bound exceeds δ are discarded,
-the others are halved (all of them at once, with batched SVDs); the search
-ends with a point where ``σ_min <= δ`` (on the boundary) or with every
-interval discarded (off it, proven).  In continuous time only
-``|ω| <= ‖A‖_F + 2δ`` can come within δ.  A search that exceeds
-:data:`MAX_EVALUATIONS` is reported as on the boundary (undecided means the
-arithmetic cannot tell).
+1. *An inclusion theorem on the matrix as given* (batched over stacks, so a
+   mode family of thousands of matrices is one call).  With unit eigenvectors
+   X, ``Y = X⁻¹`` and residual R = AX - XΛ, every eigenvalue of every
+   ``A + E``, ``‖E‖ <= δ``, lies in the Bauer–Fike discs of radius
+   ``‖Y‖_F (δ √n + ‖R‖_F)`` (tried first, at the level of ``‖A‖_F`` >= δ, so
+   no SVD), or in the Gershgorin discs of ``Λ + Y(EX + R)``, plain or
+   *isolated* (column k scaled so that its disc holds exactly one eigenvalue:
+   a radius close to the first-order ``κ_k δ`` that is still an inclusion, not
+   an estimate).  Discs that avoid the boundary decide every pole by its
+   sign.  Almost every system stops here.
+2. *Structure and scaling*, which make the verdict invariant under a diagonal
+   similarity ``T A T⁻¹`` (it changes ``‖A‖`` and the discs, not the problem):
+   exact zeros are structure, not rounding, so A is split into its
+   irreducible diagonal blocks (the strongly connected components of its
+   sparsity graph; its spectrum is the union of theirs).  A Jordan block, a
+   delay line or an FIR filter is triangular, so every pole is judged alone,
+   at its own (exact) value: a defective pole at 0.5 is as stable as a simple
+   one.  Each irreducible block is balanced (LAPACK xGEBAL, powers of two: an
+   exact similarity, close to the diagonal scaling of least norm, Osborne
+   1960), and step 1 is repeated on it.
+3. *Byers' level-set test* on a block still undecided (defective, clustered or
+   strongly non-normal): δ is a singular value of ``zI - A`` at a boundary
+   point z exactly when z is an eigenvalue, on the boundary, of a Hamiltonian
+   matrix (continuous time) or a symplectic pencil (discrete time) of order
+   2n.  When every such eigenvalue is farther than :data:`LEVEL_SET_MARGIN`
+   (times max(1, ‖A‖_2), or ‖A‖_2 in continuous time) from the boundary, the
+   block is off it.  This is the test AB13DD itself iterates; it is computed
+   in floating point, so only a clear answer is taken.
+4. *A Lipschitz branch and bound* otherwise: σ_min(zI - A) changes by at most
+   ``|z - z'|``, so the values at the ends of an interval of the boundary bound
+   it from below over the interval.  Intervals whose lower bound exceeds δ are
+   discarded, the others halved (all at once, with batched SVDs); the search
+   ends with a point where ``σ_min <= δ`` (on the boundary) or with every
+   interval discarded (off it, proven).  In continuous time only
+   ``|ω| <= ‖A‖_F + 2δ`` can come within δ.  A search that exceeds its budget
+   (:data:`MAX_EVALUATIONS`, scaled down for large blocks) is reported as on
+   the boundary: undecided means the arithmetic cannot tell.
 
 ``stability_tol`` (a number) replaces the rule by a fixed band: inside when
 ``d_k > stability_tol`` (continuous time: ``stability_tol · max(1, |λ_k|)``),
