@@ -111,11 +111,16 @@ def _freq_unit(dt):
     return "rad/sample" if dt is True else "rad/s"
 
 
+#: what the plots read of a :class:`hinf_tracking.Simulation`; checked by attribute,
+#: so that this module does not import the simulation (``Simulation.plot`` imports
+#: this module: the plots sit above the results they draw)
+_SIMULATION_FIELDS = ("theta", "zeta", "tracking_error", "energy_e", "energy_w", "dt",
+                      "is_full", "time")
+
+
 def _simulation(sim, name="sim", full=False):
     """A :class:`hinf_tracking.Simulation` (a full one when `full`)."""
-    from .simulation import Simulation
-
-    if not isinstance(sim, Simulation):
+    if isinstance(sim, type) or not all(hasattr(sim, f) for f in _SIMULATION_FIELDS):
         raise InputTypeError(f"{name} must be a hinf_tracking.Simulation (from "
                              f"hinf_tracking.simulate), got {type(sim).__name__}")
     if full and not sim.is_full:
