@@ -271,7 +271,7 @@ class ModeFamily:
         >>> fam.is_stabilising(), fam.with_gain(0 * ht.PAPER_PRINTED["F"]).is_stabilising()
         (True, False)
         """
-        lams = self.eigenvalues if lams is None else lams
+        lams = self.distinct[0] if lams is None else lams     # equal λ's: one verdict
         return bool(np.all(self.classify(lams)[0] == STABLE))
 
     # -- norms -------------------------------------------------------------------------

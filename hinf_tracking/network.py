@@ -197,7 +197,7 @@ class NetworkClosedLoop:
         matrices = self._dense_matrices()
         if not (self.theorem1_applies and self.stability_tol is None):
             return hinfnorm_abcd(*matrices, self.problem.dt, tol, self.stability_tol)
-        worst, ev, classes = self.family.classify(self.family.eigenvalues)
+        worst, ev, classes = self.family.classify(self.family.distinct[0])
         if np.any(worst != STABLE):
             k = int(np.argmax(worst))
             return float("inf"), unstable_fpeak(ev[k], classes[k], True, self.problem.dt)
