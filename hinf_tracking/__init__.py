@@ -13,7 +13,7 @@ __version__ = "0.1.0"
 import importlib
 
 from . import _aliases, exceptions
-from . import analysis, core, lti, robust, simulation, spectral, synthesis, tuning
+from . import analysis, core, directed, lti, robust, simulation, spectral, synthesis, tuning
 from .exceptions import *  # noqa: F401,F403  (every error class at top level)
 from .core.examples import PAPER_ADJACENCY, PAPER_LEADER_A, PAPER_PRINTED, paper_example
 from .analysis.family import ModeFamily
@@ -34,6 +34,9 @@ from .spectral.spectrum import BreveSpectrum
 from .app.study import run_study
 from .robust.switching import certify_switching
 from .tuning.tradeoffs import tradeoff
+from .directed.norm import DirectedNorm, directed_network_norm
+from .directed.disk import disk_certificate, spectral_disk
+from .directed.design import DirectedDesign, disk_synthesize
 
 __all__ = [
     "TrackingProblem", "paper_example", "PAPER_PRINTED", "PAPER_ADJACENCY",
@@ -43,9 +46,11 @@ __all__ = [
     "simulate",
     "single_mode_lower_bound", "link_failures", "NetworkNorm", "network_norm",
     "BreveSpectrum", "run_study", "certify_switching", "tradeoff", "is_stable",
-    "stability_report", "NormBracket",
+    "stability_report", "NormBracket", "DirectedNorm", "directed_network_norm",
+    "disk_certificate", "spectral_disk", "DirectedDesign", "disk_synthesize",
     # the subpackages, one per part of the story
-    "lti", "core", "analysis", "spectral", "synthesis", "tuning", "robust", "simulation", "app",
+    "lti", "core", "analysis", "spectral", "synthesis", "directed", "tuning", "robust",
+    "simulation", "app",
     "exceptions",
 ] + exceptions.__all__
 

@@ -27,7 +27,7 @@ from hinf_tracking import (bounds, certificates, cli, plots, robustness,  # noqa
                            spec, spectral_norm, starts, study, switching, topology)
 from hinf_tracking.exceptions import (DimensionError, GraphError, HinfTrackingError,  # noqa: E402
                                       InputTypeError, NonFiniteError, ParameterError,
-                                      SpecError, TheoremNotApplicableError)
+                                      SpecError, TheoremNotApplicableError, InfeasibleError)
 from hinf_tracking.analysis.family import ModeFamily, unique_eigenvalues  # noqa: E402
 from hinf_tracking.spectral.spectrum import BreveSpectrum  # noqa: E402
 
@@ -518,8 +518,9 @@ ROWS = [
      "tol must be a number in [0, 1)"),
     ("tune radius_max<0", lambda: ht.tune(PROB, F, radius_max=-1.0, maxiter=1),
      ParameterError, "radius_max must be in (0, 1]"),
-    ("tune on a directed graph", lambda: ht.tune(DIRECTED, F), TheoremNotApplicableError,
-     "undirected follower graph"),
+    ("tune on a directed graph from a gain that does not stabilise",
+     lambda: ht.tune(DIRECTED, 0 * F), InfeasibleError,
+     "F0 does not stabilise the directed network"),
     ("tune problem=None", lambda: ht.tune(None), InputTypeError,
      "problem must be a hinf_tracking.TrackingProblem"),
     ("tune radius_max='x'", lambda: ht.tune(PROB, F, radius_max="x", maxiter=1),

@@ -12,10 +12,12 @@ from . import brackets
 from . import family
 from . import modes
 from . import network
+from . import stacked
 from .brackets import *  # noqa: F401,F403
 from .family import *  # noqa: F401,F403
 from .modes import *  # noqa: F401,F403
 from .network import *  # noqa: F401,F403
+from .stacked import *  # noqa: F401,F403
 
-_MODULES = (brackets, family, modes, network)
+_MODULES = (brackets, family, modes, network, stacked)
 __all__ = list(dict.fromkeys(name for module in _MODULES for name in module.__all__))

@@ -17,11 +17,11 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-import scipy.sparse as sp
 
 from .._validation import (as_nonneg_float, as_progress, as_stability_tol, as_str_choice, as_tol)
 from ..core.problem import as_gain, as_problem, require_undirected
 from .family import ModeFamily
+from .stacked import stacked_matrices, stacked_state_matrix
 from ..lti.norms import hinfnorm_abcd, unstable_fpeak
 from ..lti.stability import STABLE
 
@@ -132,21 +132,10 @@ class NetworkClosedLoop:
     @cached_property
     def A_sparse(self):
         """The network state matrix as a sparse CSR matrix."""
-        prob = self.problem
-        n1 = prob.n_followers
-        eye = sp.identity(n1, format="csr")
-        D = prob.D_breve if sp.issparse(prob.D_breve) else sp.csr_matrix(prob.D_breve)
-        return (sp.kron(eye, prob.leader_A) - sp.kron(eye - D, self.family.FC)).tocsr()
+        return stacked_state_matrix(self.problem, self.F)
 
     def _dense_matrices(self):
-        prob = self.problem
-        n1 = prob.n_followers
-        eye = np.eye(n1)
-        D = prob.D_breve.toarray() if sp.issparse(prob.D_breve) else prob.D_breve
-        A = np.kron(eye, prob.leader_A) - np.kron(eye - D, self.family.FC)
-        B = np.kron(eye, prob.B_hat_w)
-        C = np.kron(eye, prob.C)
-        return A, B, C, np.zeros((C.shape[0], B.shape[1]))
+        return stacked_matrices(self.problem, self.F)
 
     @cached_property
     def system(self):
@@ -202,6 +191,19 @@ class NetworkClosedLoop:
             return float("inf"), unstable_fpeak(ev[k], classes[k], True, self.problem.dt)
         return hinfnorm_abcd(*matrices, self.problem.dt, tol, check_stability=False)
 
+    def _directed(self, tol):
+        """The directed route: exact, or InexactNormError carrying the bracket."""
+        from ..directed.norm import directed_network_norm
+        from ..exceptions import InexactNormError
+
+        res = directed_network_norm(self.problem, self.F, tol=tol)
+        if res.kind != "exact":
+            raise InexactNormError(
+                f"the directed network norm is only known to the bracket "
+                f"[{res.lower:.6g}, {res.upper:.6g}] (route {res.route}); the bracket is in "
+                "the exception's .result", result=res)
+        return res.value, res.fpeak
+
     def hinfnorm(self, method="auto", tol=1e-10, progress=None):
         """H∞ norm of the network, ``‖T_ωe‖∞``.
 
@@ -213,7 +215,9 @@ class NetworkClosedLoop:
             where g can be largest are computed, which makes graphs of 10⁶
             followers affordable); "modes" evaluates every distinct mode;
             "direct" runs AB13DD on the stacked system; "auto" is "spectral" on
-            an undirected follower graph and "direct" otherwise.
+            an undirected follower graph and, on a directed one,
+            :func:`hinf_tracking.directed.norm.directed_network_norm` (AB13DD on
+            the stacked system when it is small, the sparse route beyond).
         tol : float
             AB13DD's relative accuracy.
         progress : bool or None
@@ -229,7 +233,9 @@ class NetworkClosedLoop:
             ``method="modes"`` or ``"spectral"`` on a directed follower graph.
         InexactNormError
             ``"spectral"`` could only certify a bracket (its ``.result`` is the
-            :class:`~hinf_tracking.spectral.spectral_norm.NetworkNorm`); a bracket is
+            :class:`~hinf_tracking.spectral.spectral_norm.NetworkNorm`; on a
+            directed graph the
+            :class:`~hinf_tracking.directed.norm.DirectedNorm`); a bracket is
             never returned as a single number.
         ParameterError
             An unknown `method`, or `tol` outside ``[0, 1)``.
@@ -246,6 +252,8 @@ class NetworkClosedLoop:
         as_str_choice(method, "method", ("auto", "spectral", "modes", "direct"))
         tol = as_tol(tol)
         progress = as_progress(progress)
+        if method == "auto" and not self.theorem1_applies and self.stability_tol is None:
+            return self._directed(tol)
         if method == "auto":
             method = "spectral" if self.theorem1_applies else "direct"
         if method == "direct":

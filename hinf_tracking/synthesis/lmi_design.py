@@ -282,7 +282,9 @@ def check_common(problem, gamma, eps, method, p_max, rtol, *, what=None):
     eps = as_positive_float(eps, "eps", allow_none=True)
     p_max = as_positive_float(p_max, "p_max")
     rtol = as_positive_float(rtol, "rtol")
-    require_undirected(problem, f"synthesize(method={method!r})" if what is None else what)
+    require_undirected(problem, f"synthesize(method={method!r})" if what is None else what,
+                       hint="for a directed graph use method='disk' or method='auto' "
+                            "(hinf_tracking.directed)")
     if not problem.is_detectable:
         raise NotDetectableError(
             "(C_tilde, A_hat) must be detectable for any gain F to stabilise the "

@@ -89,6 +89,7 @@ Geromel and Bernussou for the spectrum design (references in
 :func:`synthesize` and :mod:`hinf_tracking.synthesis.lmi`).
 """
 
+from ..core.problem import as_problem
 from .certificates import certify_spectrum, certify_theorem2
 from .design import Design
 from .gamma_search import GAMMA_CAP
@@ -105,7 +106,7 @@ __all__ = ["synthesize", "theorem2_certificate", "Design", "certify_theorem2",
 def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt", *,
                p_max=DEFAULT_P_MAX, rtol=1e-3, route="bisection", max_modes=50,
                warm_start=True, time_limit=None, radius=None, lambda_range=None,
-               balance=False, **solver_options):
+               balance=False, string_stable=False, **solver_options):
     """Design the estimator gain F with a certificate.
 
     Parameters
@@ -118,11 +119,15 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
         Theorem 2's ε.  None: ε is a decision variable too.  Ignored by
         ``method="spectrum"``.  (With a `radius`, the disk LMI's own
         multiplier ε_r is always a decision variable.)
-    method : {"theorem2", "spectrum", "auto"}
+    method : {"theorem2", "spectrum", "disk", "auto"}
         "auto": the affordable routes at this leader order within
         `time_limit` (default 60 s), LMI gains and Riccati starts tuned, the
         best certified design returned (:func:`hinf_tracking.tuning.auto.design_auto`;
         `gamma`, `eps`, the LMI options and constraints are then not used).
+        On a directed follower graph "auto" runs the directed routes
+        (:func:`hinf_tracking.directed.auto.directed_auto`).  "disk": the
+        Θ-weighted disk design of :mod:`hinf_tracking.directed.design`, for
+        any follower graph (uses `solver`, `p_max` and `string_stable` only).
     solver : str, optional
         Any SDP solver PICOS knows and that is installed ("cvxopt" by default).
     p_max : float, optional
@@ -157,12 +162,17 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
         lies in [a, b] (same leader, sensing, output and h-scaled weights).
         With ``method="spectrum"`` it replaces the per-eigenvalue LMIs by the
         affine-in-λ form at a and b (`max_modes` is then not used).
+    string_stable : bool, optional
+        ``method="disk"``: minimise the per-link transfer norm too
+        (:func:`hinf_tracking.directed.design.disk_synthesize`).
     **solver_options
         PICOS options for this problem only (e.g. ``rel_prim_fsb_tol=1e-8``).
 
     Returns
     -------
-    Design
+    Design or DirectedDesign
+        A :class:`~hinf_tracking.directed.design.DirectedDesign` for
+        ``method="disk"``, and for "auto" on a directed follower graph.
         With `radius` or `lambda_range`, ``details`` also holds ``radius``,
         ``lambda_range``, ``certified_radius`` (the largest mode spectral
         radius), ``range_grid_max_norm`` (the exact norm curve's maximum on
@@ -183,7 +193,7 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     NotDetectableError
         (C̃, Â) is not detectable.
     TheoremNotApplicableError
-        A directed follower graph.
+        "theorem2" or "spectrum" on a directed follower graph.
     SolverNotInstalledError
         PICOS or the requested solver is missing.
     InfeasibleError
@@ -217,6 +227,15 @@ def synthesize(problem, gamma=None, eps=None, method="theorem2", solver="cvxopt"
     >>> bool(d.spectral_radius < 0.95 and d.achieved_gamma < 1.0)
     True
     """
+    if isinstance(method, str) and method == "disk":
+        from ..directed.design import disk_synthesize
+
+        return disk_synthesize(problem, string_stable=string_stable, p_max=p_max,
+                               solver=solver)
+    if isinstance(method, str) and method == "auto" and not as_problem(problem).is_undirected:
+        from ..directed.auto import directed_auto
+
+        return directed_auto(problem, 60.0 if time_limit is None else time_limit, solver)
     if isinstance(method, str) and method == "auto":
         from ..tuning.auto import design_auto
 

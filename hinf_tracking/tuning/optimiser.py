@@ -50,7 +50,7 @@ from .._threads import single_threaded_blas
 from .._validation import (as_flag, as_nonneg_int, as_positive_float, as_positive_int, as_radius,
                            as_tol)
 from ..analysis.family import ModeFamily
-from ..core.problem import as_gain, as_problem, require_undirected
+from ..core.problem import as_gain, as_problem
 from ..exceptions import (HinfTrackingError, InfeasibleError, InputTypeError,
                           NotDetectableError, ParameterError)
 from ..spectral.spectral_norm import spectrum_route
@@ -140,7 +140,11 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
     Parameters
     ----------
     problem : TrackingProblem
-        With an undirected follower graph (the objective uses Theorem 1).
+        On an undirected follower graph the objective uses Theorem 1.  On a
+        directed one it is the stacked network's norm
+        (:func:`hinf_tracking.directed.tune.tune_directed`, Nelder–Mead; F0 or
+        `starts` must then be given, or the disk design is the start) and a
+        :class:`~hinf_tracking.directed.design.DirectedDesign` is returned.
     F0 : array_like, shape (n*m0, m_y), optional
         Starting gain, e.g. ``synthesize(problem).F``.  If it does not
         stabilise every mode, the spectral radius is reduced first.  None (and
@@ -192,8 +196,6 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
 
     Raises
     ------
-    TheoremNotApplicableError
-        A directed follower graph.
     InfeasibleError
         F0 is not stabilising and no stabilising gain was found from it.
 
@@ -211,7 +213,8 @@ def tune(problem, F0=None, *, starts=None, maxiter=200, tol=1e-10, polish=True,
     True
     """
     problem = as_problem(problem)
-    require_undirected(problem, "tune")
+    if not problem.is_undirected:
+        return _tune_directed(problem, F0, starts, maxiter, radius_max, time_limit)
     maxiter = as_positive_int(maxiter, "maxiter")
     tol = as_tol(tol)
     polish = as_flag(polish, "polish")
@@ -310,3 +313,31 @@ def start_list(problem, F0, starts, n_random, seed):
     if not pairs:
         raise ParameterError("starts must not be empty")
     return pairs
+
+
+def _tune_directed(problem, F0, starts, maxiter, radius_max, time_limit):
+    """tune() on a directed follower graph: the best of tune_directed from each start."""
+    import time as _time
+
+    from ..directed.design import certified_design, disk_synthesize
+    from ..directed.tune import tune_directed
+
+    t0 = _time.perf_counter()
+    if isinstance(starts, str):
+        starts = None
+    pairs = list(starts or [])
+    if F0 is not None:
+        pairs.insert(0, ("F0", as_gain(F0, problem, "F0")))
+    if not pairs:
+        pairs = [("disk design", disk_synthesize(problem).F)]
+    best = None
+    for k, (name, F) in enumerate(pairs):
+        share = None if time_limit is None else max(
+            (time_limit - (_time.perf_counter() - t0)) / (len(pairs) - k), 0.1)
+        F1, value = tune_directed(problem, F, maxiter=maxiter, time_limit=share,
+                                  radius_max=radius_max)
+        if best is None or value < best[1]:
+            best = (F1, value, name)
+    design = certified_design(problem, best[0], "tune", t0,
+                              status=f"Nelder-Mead on the directed network norm from {best[2]}")
+    return design

@@ -1,0 +1,277 @@
+"""Certified designs for directed follower graphs: the disk LMI.
+
+``disk_synthesize`` solves the local LMI of :mod:`hinf_tracking.directed.disk`
+with ``V = P F`` as a variable (Schur complement: linear in P, V, T and γ²),
+
+    [[P, P A_c, V, P B̂ω], [·, P - CᵀC - r² C̃ᵀ T C̃, 0, 0], [·, 0, T, 0],
+     [·, 0, 0, γ² I]] ≻ 0,   P A_c = P Â - (1 - c) V C̃,
+
+for each candidate disk (c, r, Θ), sets ``F = P⁻¹V`` and re-certifies F in
+numpy (:func:`~hinf_tracking.directed.disk.certify_disk`, which also returns
+the smallest γ the matrices prove).  The certified network bound is
+``γ √cond(Θ)``, valid for *this* graph; with ``string_stable=True`` only Θ = I
+is used, so the bound does not grow with the number of followers, and on a
+platoon with equal weights the link transfer is certified below 1
+(:mod:`hinf_tracking.directed.links`).
+
+The achieved norm of every returned gain is measured on the stacked network
+(:func:`~hinf_tracking.directed.norm.directed_network_norm`) and is never above
+the certified γ (a design whose measurement contradicts its certificate is
+refused with :class:`CertificateError`).
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validation import as_flag, as_positive_float, as_radius
+from ..core.problem import as_problem
+from ..exceptions import CertificateError, InfeasibleError
+from ..lti.stability import is_detectable
+from .disk import candidate_disks, certify_disk, disk_certificate
+from .links import link_norms
+from .norm import directed_network_norm
+from .stability import directed_stability
+
+__all__ = ["DirectedDesign", "disk_synthesize", "certified_design"]
+
+
+@dataclass(frozen=True)
+class DirectedDesign:
+    """A gain for a directed follower graph with a certified network bound.
+
+    Attributes
+    ----------
+    problem : TrackingProblem
+    F : ndarray
+    gamma : float
+        Proven bound on the network norm ``‖T_ωe‖∞`` (disk certificate, or the
+        exact norm itself for a tuned gain measured by the direct route).
+    achieved : DirectedNorm
+        The measured network norm (exact, or a proven bracket).
+    method : str
+        "disk", "disk (string stable)", "tune" or "auto".
+    status : str
+    certificate : DiskCertificate or None
+    links : list of dict
+        :func:`~hinf_tracking.directed.links.link_norms` of F.
+    solve_time : float
+    details : dict
+    """
+
+    problem: object
+    F: np.ndarray
+    gamma: float
+    achieved: object
+    method: str
+    status: str
+    certificate: object
+    links: list
+    solve_time: float
+    details: dict = field(default_factory=dict)
+
+    @property
+    def achieved_gamma(self):
+        """The measured network norm (the lower end when only a bracket is known)."""
+        return float(self.achieved.lower)
+
+    @property
+    def link_norm(self):
+        """The largest per-link transfer norm (0 without follower links)."""
+        return max((row["norm"] for row in self.links), default=0.0)
+
+    def summary(self):
+        """A dict of the headline numbers (JSON-friendly)."""
+        cert = self.certificate
+        return {"method": self.method, "gamma": self.gamma,
+                "achieved_gamma": self.achieved_gamma, "achieved_kind": self.achieved.kind,
+                "achieved_upper": self.achieved.upper, "status": self.status,
+                "F": self.F.ravel().tolist(), "link_norm": self.link_norm,
+                "disk": None if cert is None else {
+                    "center": cert.disk.center, "radius": cert.disk.radius,
+                    "cond_theta": cert.disk.cond, "theta": cert.disk.label,
+                    "gamma_local": cert.gamma_local},
+                "solve_time": self.solve_time}
+
+    def __repr__(self):
+        return (f"DirectedDesign(method={self.method!r}, gamma={self.gamma:.6g}, "
+                f"achieved_gamma={self.achieved_gamma:.6g}, "
+                f"F={np.array2string(self.F.ravel(), precision=5)})")
+
+
+def _synthesis_sdp(problem, disk, p_max, solver):
+    """(P, V, T) of the disk synthesis LMI with γ² minimised, or None."""
+    import picos as pc
+
+    from ..synthesis.solvers import deadline, margin, solve
+
+    from .disk import SDP_OPTIONS, SDP_TIME_LIMIT
+
+    n, my, mw = problem.order, problem.m_y, problem.m_w
+    P = pc.SymmetricVariable("P", n)
+    V = pc.RealVariable("V", (n, my))
+    T = pc.SymmetricVariable("T", my)
+    g = pc.RealVariable("g")
+    Ct = pc.Constant(problem.C_tilde)
+    PAc = P * pc.Constant(problem.leader_A) - (1.0 - disk.center) * V * Ct
+    Z = pc.Constant
+    q11 = P - Z(problem.C.T @ problem.C) - disk.radius**2 * (Ct.T * T * Ct)
+    M = pc.block([[P, PAc, V, P * Z(problem.B_hat_w)],
+                  [PAc.T, q11, Z(np.zeros((n, my))), Z(np.zeros((n, mw)))],
+                  [V.T, Z(np.zeros((my, n))), T, Z(np.zeros((my, mw)))],
+                  [Z(problem.B_hat_w.T) * P, Z(np.zeros((mw, n))), Z(np.zeros((mw, my))),
+                   g * Z(np.eye(mw))]])
+    pp = pc.Problem()
+    delta = margin(p_max)
+    pp.add_constraint(M >> delta * np.eye(2 * n + my + mw))
+    pp.add_constraint(P << p_max * np.eye(n))
+    pp.add_constraint(T >> delta * np.eye(my))
+    pp.set_objective("min", g)
+    with deadline(SDP_TIME_LIMIT):
+        rec = solve(pp, solver, dict(SDP_OPTIONS))
+    if not rec.ok or P.value is None:
+        return None
+    vals = [np.atleast_2d(np.array(x.value, dtype=float)) for x in (P, V, T)]
+    return vals
+
+
+def _one_disk(problem, disk, p_max, solver):
+    """The certificate of the gain designed on one disk, or None."""
+    sol = _synthesis_sdp(problem, disk, p_max, solver)
+    if sol is None:
+        return None
+    P, V, T = sol
+    try:
+        F = np.linalg.solve(0.5 * (P + P.T), V)
+        return certify_disk(problem, F, disk, P, T)
+    except (np.linalg.LinAlgError, CertificateError):
+        return None
+
+
+def disk_synthesize(problem, *, string_stable=False, radius=0.999, link_tol=None,
+                    disks=None, p_max=1e6, solver="cvxopt"):
+    """Design F for any follower graph with a certified network H∞ bound.
+
+    Parameters
+    ----------
+    problem : TrackingProblem
+        Directed or undirected follower graph with a spanning tree rooted at
+        the leader; (C̃, Â) detectable.
+    string_stable : bool, optional
+        Then minimise the largest per-link transfer norm
+        (:func:`~hinf_tracking.directed.tune.minimise_link_norm`, measured
+        exactly by AB13DD) from the disk design, with every mode's spectral
+        radius at most `radius`; γ is then re-certified for the new gain.
+    radius : float, optional
+        The decay-rate bound of the string-stable design (default 0.999).
+    link_tol : float, optional
+        With `string_stable`: refuse (InfeasibleError) a largest link norm
+        above ``1 + link_tol``.  With an integrator in the leader every link
+        has DC gain exactly 1, so 1 is the infimum; with the paper's double
+        integrator it is not attained at any finite decay rate.
+    disks : list of SpectralDisk, optional
+        The candidate disks (default
+        :func:`~hinf_tracking.directed.disk.candidate_disks`).
+    p_max : float, optional
+        Bound on ‖P‖₂ in the SDPs.
+    solver : str, optional
+        A PICOS SDP solver.
+
+    Returns
+    -------
+    DirectedDesign
+        ``gamma`` is the smaller of the disk certificate's bound and, when the
+        stacked system is small enough for AB13DD, the exact network norm.
+
+    Raises
+    ------
+    NotDetectableError
+        (C̃, Â) is not detectable.
+    InfeasibleError
+        No candidate disk gives a certified gain; or `link_tol` is not met.
+    CertificateError
+        The measured network norm exceeds the certified γ (never expected: it
+        would mean a wrong proof).
+
+    References
+    ----------
+    .. [1] H. Zhang, F. L. Lewis and A. Das, "Optimal design for synchronization
+       of cooperative systems: state feedback, observer and output feedback",
+       IEEE Trans. Automatic Control 56(8), 2011.
+    .. [2] K. Hengster-Movric, K. You, F. L. Lewis and L. Xie, "Synchronization of
+       discrete-time multi-agent systems on graphs using Riccati design",
+       Automatica 49(2), 2013.
+    .. [3] P. Seiler, A. Pant and K. Hedrick, "Disturbance propagation in vehicle
+       strings", IEEE Trans. Automatic Control 49(10), 2004.
+
+    Examples
+    --------
+    >>> import hinf_tracking as ht
+    >>> from hinf_tracking.directed import platoon_adjacency
+    >>> prob = ht.paper_example().replace(adjacency=platoon_adjacency(10),
+    ...                                   require_undirected=False)
+    >>> d = ht.disk_synthesize(prob)
+    >>> bool(d.achieved_gamma <= d.gamma)
+    True
+    """
+    from ..exceptions import NotDetectableError
+    from ..synthesis.solvers import check_solver
+    from .tune import minimise_link_norm
+
+    t0 = time.perf_counter()
+    problem = as_problem(problem)
+    string_stable = as_flag(string_stable, "string_stable")
+    radius = as_radius(radius)
+    link_tol = as_positive_float(link_tol, "link_tol", allow_none=True)
+    p_max = as_positive_float(p_max, "p_max")
+    check_solver(solver, {})
+    if not is_detectable(problem.leader_A, problem.C_tilde):
+        raise NotDetectableError("(C_tilde, A_hat) is not detectable: no gain F can "
+                                 "stabilise the network")
+    disks = candidate_disks(problem) if disks is None else list(disks)
+    certs = [c for c in (_one_disk(problem, d, p_max, solver) for d in disks) if c]
+    if not certs:
+        raise InfeasibleError(
+            "no candidate disk gives a certified gain: the spectrum of D̆ reaches too "
+            "close to 1 for the local LMI (radii " +
+            ", ".join(f"{d.radius:.4g} at centre {d.center:.4g}" for d in disks[:4]) + ")",
+            hint="raise p_max, or pass other disks (spectral_disk with perron_theta or "
+                 "depth_theta)")
+    best = min(certs, key=lambda c: c.gamma)
+    again = disk_certificate(problem, best.F, disks=disks, p_max=p_max, solver=solver)
+    if again is not None and again.gamma < best.gamma:
+        best = again
+    if not string_stable:
+        return certified_design(problem, best.F, "disk", t0, best,
+                                f"certified by the disk LMI ({len(disks)} disks tried)")
+    F, link = minimise_link_norm(problem, best.F, radius_max=max(
+        radius, directed_stability(problem, best.F).spectral_radius))
+    if link_tol is not None and link > 1.0 + link_tol:
+        raise InfeasibleError(
+            f"the smallest largest link norm found is {link:.6g}, above 1 + link_tol = "
+            f"{1 + link_tol:.6g}", hint="raise link_tol, or radius (a slower decay)")
+    cert = disk_certificate(problem, F, disks=disks, p_max=p_max, solver=solver)
+    return certified_design(problem, F, "disk (string stable)", t0, cert,
+                            f"link norm {link:.6g} minimised from the disk design")
+
+
+def certified_design(problem, F, method, t0, cert=None, status=""):
+    """A :class:`DirectedDesign` for F: measured, with the best proven γ.
+
+    γ is the disk certificate's bound (`cert`, may be None) or the exact norm
+    (direct route), whichever is smaller; a design with neither is refused.
+    """
+    achieved = directed_network_norm(problem, F)
+    bounds = [b for b in ((cert.gamma if cert is not None else np.inf),
+                          (achieved.upper if achieved.kind == "exact" else np.inf))]
+    gamma = float(min(bounds))
+    if not np.isfinite(gamma):
+        raise InfeasibleError("the gain has neither a disk certificate nor an exact "
+                              "network norm", hint="use a smaller graph or disk_synthesize")
+    if achieved.lower > gamma * (1 + 1e-6):
+        raise CertificateError(
+            f"the measured network norm {achieved.lower:.6g} exceeds the certified "
+            f"gamma {gamma:.6g}", status="certificate contradicted")
+    return DirectedDesign(problem, np.array(F, dtype=float), gamma, achieved, method,
+                          status, cert, link_norms(problem, F), time.perf_counter() - t0)
