@@ -68,3 +68,17 @@ def leader_problem(adjacency, h=0.2, **kw):
     """The paper's leader, sensing and performance output on another graph."""
     return ht.TrackingProblem(ht.PAPER_LEADER_A, 1, [[0.5]], [[1.5]], adjacency,
                               [[1.0]], 0.15 * np.eye(3), h=h, **kw)
+
+
+# -- directed follower graphs (Theorem 1 does not apply) ---------------------------
+
+@pytest.fixture(params=["platoon", "ring", "random"])
+def directed_problem(request):
+    """The paper's leader on a canonical directed graph of 8 followers."""
+    from hinf_tracking.directed import (directed_ring_adjacency, platoon_adjacency,
+                                        random_directed_adjacency)
+
+    adj = {"platoon": lambda: platoon_adjacency(8),
+           "ring": lambda: directed_ring_adjacency(8, n_pins=2),
+           "random": lambda: random_directed_adjacency(8, pinned_fraction=0.25, seed=3)}
+    return ht.paper_example().replace(adjacency=adj[request.param](), require_undirected=False)

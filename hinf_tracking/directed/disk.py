@@ -238,8 +238,8 @@ def spectral_disk(problem, theta=None, center=None, label="identity"):
 
 
 #: Perron exponents and depth ratios of the default candidate disks
-PERRON_ALPHAS = (0.25, 0.5, 1.0)
-DEPTH_QS = (0.999, 0.99, 0.95, 0.8, 0.5)
+PERRON_ALPHAS = (0.5, 1.0)
+DEPTH_QS = (0.99, 0.9, 0.6)
 
 
 def candidate_disks(problem, perron_alphas=PERRON_ALPHAS, depth_qs=DEPTH_QS):

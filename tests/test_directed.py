@@ -1,0 +1,257 @@
+"""Directed follower graphs: the stacked network norm, stability, disk certificates,
+designs and string stability (hinf_tracking.directed).
+
+Every reference is computed independently here: AB13DD on the dense stacked system
+(the direct route), a dense SVD for the disk radius, numpy eigenvalues of the stacked
+state matrix for stability.  No number is copied from the paper or the issue.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import hinf_tracking as ht
+from hinf_tracking.analysis.stacked import stacked_matrices, stacked_state_matrix
+from hinf_tracking.directed import (certify_disk, directed_eigenvalues,
+                                    directed_network_norm, directed_ring_adjacency,
+                                    directed_stability, link_norms, platoon_adjacency,
+                                    random_directed_adjacency, spectral_disk, tune_directed)
+from hinf_tracking.exceptions import (CertificateError, GraphError, InfeasibleError,
+                                      InputTypeError, ParameterError, SpanningTreeError)
+from hinf_tracking.lti.norms import hinfnorm_abcd
+
+PAPER = ht.paper_example()
+F_PAPER = np.array(ht.PAPER_PRINTED["F"])
+
+
+def _directed(adj):
+    return PAPER.replace(adjacency=adj, require_undirected=False)
+
+
+def _direct_reference(prob, F):
+    """AB13DD on the dense stacked system, built here from its definition."""
+    n1 = prob.n_followers
+    D = prob.D_breve.toarray() if hasattr(prob.D_breve, "toarray") else prob.D_breve
+    FC = F @ prob.C_tilde
+    A = np.kron(np.eye(n1), prob.leader_A) - np.kron(np.eye(n1) - D, FC)
+    B = np.kron(np.eye(n1), prob.B_hat_w)
+    C = np.kron(np.eye(n1), prob.C)
+    return hinfnorm_abcd(A, B, C, np.zeros((C.shape[0], B.shape[1])), True)[0]
+
+
+# -- the network norm ------------------------------------------------------------------
+
+@pytest.mark.parametrize("adj", [
+    lambda: platoon_adjacency(12),                           # one Jordan block
+    lambda: platoon_adjacency(12, weight=0.7),
+    lambda: directed_ring_adjacency(15, n_pins=3),
+    lambda: random_directed_adjacency(25, pinned_fraction=0.2, seed=1),
+    lambda: platoon_adjacency(10, bidirectional=True, back_weight=0.3),
+], ids=["platoon", "platoon-0.7", "ring", "random", "asymmetric-bidirectional"])
+def test_sparse_route_equals_the_stacked_system(adj):
+    prob = _directed(adj())
+    ref = _direct_reference(prob, F_PAPER)
+    res = directed_network_norm(prob, F_PAPER, route="sparse", certify=False)
+    assert res.lower == pytest.approx(ref, rel=1e-6)
+    assert res.lower <= ref * (1 + 1e-9)          # evaluations: never above the peak
+    direct = directed_network_norm(prob, F_PAPER, route="direct")
+    assert direct.kind == "exact" and direct.value == pytest.approx(ref, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_sparse_route_equals_the_stacked_system_at_150_followers():
+    prob = _directed(random_directed_adjacency(150, pinned_fraction=0.1, seed=7))
+    ref = _direct_reference(prob, F_PAPER)
+    res = directed_network_norm(prob, F_PAPER, route="sparse", certify=False)
+    assert res.lower == pytest.approx(ref, rel=1e-6)
+
+
+@settings(max_examples=12)
+@given(n=st.integers(2, 9), seed=st.integers(0, 10_000), scale=st.floats(0.3, 2.0))
+def test_network_norm_property_random_digraphs(n, seed, scale):
+    prob = _directed(random_directed_adjacency(n, in_degree=2, pinned_fraction=0.3,
+                                               seed=seed))
+    F = scale * F_PAPER
+    ref = _direct_reference(prob, F)
+    net = ht.NetworkClosedLoop(prob, F)
+    if np.isinf(ref):
+        assert np.isinf(net.hinfnorm()[0])
+        return
+    assert net.hinfnorm()[0] == pytest.approx(ref, rel=1e-9)
+    res = directed_network_norm(prob, F, route="sparse", certify=False)
+    assert res.lower == pytest.approx(ref, rel=1e-5)
+
+
+def test_the_largest_mode_norm_is_not_the_network_norm_on_a_platoon():
+    prob = _directed(platoon_adjacency(15))
+    norms, _ = ht.mode_norms(prob, F_PAPER, eigenvalues=np.unique(prob.eigenvalues))
+    net = ht.NetworkClosedLoop(prob, F_PAPER).hinfnorm()[0]
+    assert net > 1.5 * np.max(norms)          # the error grows along the string
+
+
+def test_undirected_graphs_keep_theorem_1():
+    net = ht.NetworkClosedLoop(PAPER, F_PAPER)
+    spectral = net.hinfnorm()[0]
+    assert spectral == net.norm_report().value
+    assert directed_network_norm(PAPER, F_PAPER).value == pytest.approx(spectral, rel=1e-8)
+
+
+def test_a_bracket_is_never_returned_as_a_number():
+    prob = _directed(platoon_adjacency(30))
+    res = directed_network_norm(prob, F_PAPER, route="sparse")
+    assert res.kind == "bracket" and np.isnan(res.value)
+    assert res.lower <= res.upper
+    assert res.relative_width > 0
+
+
+# -- stability -------------------------------------------------------------------------
+
+def test_platoon_eigenvalues_are_exact_where_dense_eig_scatters():
+    prob = _directed(platoon_adjacency(60))
+    ev, complete = directed_eigenvalues(prob.D_breve)
+    assert complete and np.all(ev == prob.D_breve.diagonal())
+
+
+@settings(max_examples=15)
+@given(n=st.integers(2, 10), seed=st.integers(0, 10_000), scale=st.floats(0.05, 3.0))
+def test_stability_decouples_through_the_complex_modes(n, seed, scale):
+    prob = _directed(random_directed_adjacency(n, in_degree=2, pinned_fraction=0.2,
+                                               seed=seed))
+    F = scale * F_PAPER
+    A = stacked_state_matrix(prob, F).toarray()
+    rho = np.max(np.abs(np.linalg.eigvals(A)))
+    verdict = directed_stability(prob, F)
+    if abs(rho - 1) > 1e-6:                      # away from the boundary: the plain test
+        assert verdict.stable == (rho < 1)
+        assert verdict.spectral_radius == pytest.approx(rho, abs=1e-6)
+
+
+# -- disks and certificates ----------------------------------------------------------
+
+@pytest.mark.parametrize("theta", ["identity", "perron", "depth"])
+def test_disk_radius_is_an_upper_bound_of_the_scaled_norm(directed_problem, theta):
+    from hinf_tracking.directed import depth_theta, perron_theta
+
+    th = {"identity": None, "perron": perron_theta(directed_problem, 0.5),
+          "depth": depth_theta(directed_problem, 0.8)}[theta]
+    disk = spectral_disk(directed_problem, th)
+    D = directed_problem.D_breve.toarray()
+    s = np.sqrt(disk.theta)
+    M = (s[:, None] * (D - disk.center * np.eye(D.shape[0]))) / s[None, :]
+    assert disk.radius >= np.linalg.svd(M, compute_uv=False)[0]
+    ev = np.linalg.eigvals(D)
+    assert np.all(np.abs(ev - disk.center) <= disk.radius * (1 + 1e-9))
+
+
+def test_disk_design_is_certified_and_the_certificate_is_rejected_when_perturbed():
+    prob = _directed(platoon_adjacency(8))
+    d = ht.synthesize(prob, method="disk")
+    cert = d.certificate
+    again = certify_disk(prob, cert.F, cert.disk, cert.P, cert.T)
+    assert again.gamma == pytest.approx(cert.gamma, rel=1e-9)
+    assert again.gamma >= _direct_reference(prob, cert.F)
+    assert d.achieved_gamma <= d.gamma
+    with pytest.raises(CertificateError):
+        certify_disk(prob, 4 * cert.F, cert.disk, cert.P, cert.T)
+    with pytest.raises(CertificateError):
+        certify_disk(prob, cert.F, cert.disk, -cert.P, cert.T)
+    bigger = type(cert.disk)(cert.disk.center, 3 * cert.disk.radius, cert.disk.theta,
+                             cert.disk.cond, "wrong", "test")
+    with pytest.raises(CertificateError):
+        certify_disk(prob, cert.F, bigger, cert.P, cert.T)
+
+
+def test_disk_certificate_bounds_the_exact_norm_on_the_canonical_digraphs(directed_problem):
+    F = ht.synthesize(directed_problem, method="disk").F
+    cert = ht.disk_certificate(directed_problem, F)
+    assert cert is not None
+    assert cert.gamma >= _direct_reference(directed_problem, F) * (1 - 1e-9)
+
+
+def test_disk_certificate_on_an_undirected_graph_bounds_theorem_1():
+    cert = ht.disk_certificate(PAPER, F_PAPER)
+    assert cert is not None
+    assert cert.gamma >= ht.NetworkClosedLoop(PAPER, F_PAPER).hinfnorm()[0]
+
+
+# -- string stability ------------------------------------------------------------------
+
+def test_link_transfer_of_a_platoon_has_dc_gain_one_and_sets_the_growth():
+    prob = _directed(platoon_adjacency(10))
+    (row,) = link_norms(prob, F_PAPER)
+    A = prob.leader_A - (1 - row["d_ii"]) * F_PAPER @ prob.C_tilde
+    dc = row["d_ij"] * prob.C_tilde @ np.linalg.solve(np.eye(3) - A, F_PAPER)
+    assert dc.item() == pytest.approx(1.0, rel=1e-9)       # the leader's integrator
+    assert row["norm"] > 1                                   # the printed F amplifies
+    short = ht.NetworkClosedLoop(_directed(platoon_adjacency(20)), F_PAPER).hinfnorm()[0]
+    long = ht.NetworkClosedLoop(_directed(platoon_adjacency(40)), F_PAPER).hinfnorm()[0]
+    # 20 more cars: the link gain to the 20th power, up to a factor that grows slowly
+    assert row["norm"] ** 20 < long / short < 1.2 * row["norm"] ** 20
+
+
+def test_string_stable_design_lowers_the_link_norm():
+    prob = _directed(platoon_adjacency(6))
+    plain = ht.synthesize(prob, method="disk")
+    stable = ht.synthesize(prob, method="disk", string_stable=True)
+    assert stable.link_norm < plain.link_norm
+    assert stable.link_norm < 1.01
+    assert stable.achieved_gamma <= stable.gamma
+    assert directed_stability(prob, stable.F).spectral_radius <= 0.999 + 1e-12
+
+
+# -- tune and auto ----------------------------------------------------------------------
+
+def test_tune_on_a_directed_graph_never_worsens_its_start():
+    prob = _directed(directed_ring_adjacency(6, n_pins=2))
+    start = directed_network_norm(prob, F_PAPER).value
+    d = ht.tune(prob, F_PAPER, maxiter=40)
+    assert isinstance(d, ht.DirectedDesign) and d.method == "tune"
+    assert d.gamma == d.achieved_gamma <= start
+    assert d.gamma == pytest.approx(_direct_reference(prob, d.F), rel=1e-9)
+
+
+def test_auto_on_a_directed_graph_returns_the_best_certified_route():
+    prob = _directed(platoon_adjacency(5))
+    d = ht.synthesize(prob, method="auto", time_limit=5)
+    routes = [r["route"] for r in d.details["auto_report"]]
+    assert routes[0] == "disk" and any(r.startswith("tune") for r in routes)
+    assert d.achieved_gamma <= d.gamma
+    assert d.gamma <= min(r["gamma"] for r in d.details["auto_report"]
+                          if np.isfinite(r["gamma"])) * (1 + 1e-12)
+
+
+# -- bad input ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("call, exc, fragment", [
+    (lambda: platoon_adjacency(0), ParameterError, "n_cars must be a positive integer"),
+    (lambda: platoon_adjacency(3, weight=-1), ParameterError, "weight"),
+    (lambda: directed_ring_adjacency(1), ParameterError, "n_followers >= 2"),
+    (lambda: directed_ring_adjacency(4, n_pins=5), ParameterError, "n_pins must be at most"),
+    (lambda: random_directed_adjacency(5, pinned_fraction=2), ParameterError,
+     "pinned_fraction must be in [0, 1]"),
+    (lambda: directed_network_norm(_directed(platoon_adjacency(3)), F_PAPER, route="x"),
+     ParameterError, "route"),
+    (lambda: directed_network_norm(None, F_PAPER), InputTypeError, "problem must be"),
+    (lambda: spectral_disk(_directed(platoon_adjacency(3)), theta=[1, -1, 1]),
+     ParameterError, "theta must be 3 positive finite numbers"),
+    (lambda: tune_directed(_directed(platoon_adjacency(3)), 0 * F_PAPER), InfeasibleError,
+     "F0 does not stabilise"),
+    (lambda: ht.synthesize(_directed(platoon_adjacency(3)), gamma=1.0, eps=0.25),
+     ht.TheoremNotApplicableError, "method='disk'"),
+])
+def test_bad_input_gets_a_clear_error(call, exc, fragment):
+    import re
+
+    with pytest.raises(exc, match=re.escape(fragment)):
+        call()
+
+
+def test_a_digraph_without_a_spanning_tree_or_with_negative_weights_is_refused():
+    adj = platoon_adjacency(4).toarray()
+    adj[3, 2] = 0.0                         # cars 3 and 4 no longer hear anyone
+    with pytest.raises(SpanningTreeError, match="3, 4"):
+        _directed(adj)
+    adj = platoon_adjacency(4).toarray()
+    adj[2, 1] = -1.0
+    with pytest.raises(GraphError, match="weights must be >= 0"):
+        _directed(adj)
