@@ -27,6 +27,8 @@ from .synthesis.design import Design
 from .synthesis.methods import synthesize, theorem2_certificate
 from .tuning.optimiser import tune
 from .synthesis.bounds import single_mode_lower_bound
+from .synthesis.optimum import GlobalOptimum, global_optimum
+from .synthesis.network_bound import NetworkLowerBound, network_lower_bound
 from .robust.robustness import link_failures
 from .analysis.brackets import NormBracket
 from .spectral.spectral_norm import NetworkNorm, network_norm
@@ -48,6 +50,7 @@ __all__ = [
     "BreveSpectrum", "run_study", "certify_switching", "tradeoff", "is_stable",
     "stability_report", "NormBracket", "DirectedNorm", "directed_network_norm",
     "disk_certificate", "spectral_disk", "DirectedDesign", "disk_synthesize",
+    "GlobalOptimum", "global_optimum", "NetworkLowerBound", "network_lower_bound",
     # the subpackages, one per part of the story
     "lti", "core", "analysis", "spectral", "synthesis", "directed", "tuning", "robust",
     "simulation", "app",

@@ -1,0 +1,148 @@
+"""The certified global optimum over small gains and the two-mode network bound."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import hinf_tracking as ht
+from hinf_tracking.synthesis import (GlobalOptimum, NetworkLowerBound, global_optimum,
+                                     network_lower_bound)
+
+ADJ3 = np.array([[0, 0, 0], [1.0, 0, 1], [0, 1, 0]])                  # leader -> 1 <-> 2
+ADJ4 = np.array([[0, 0, 0, 0], [1.0, 0, 1, 0], [0, 1, 0, 1], [0.5, 0, 1, 0]])
+
+
+def scalar_problem(a=0.9, bw=1.0, adj=ADJ3, h=0.5):
+    return ht.TrackingProblem([[a]], 1, [[0.5]], [[bw]], adj, [[1.0]], [[1.0]], h=h)
+
+
+def order2_problem(a21=0.3, a22=0.8, adj=ADJ3):
+    return ht.TrackingProblem([[0.9, 0.0], [a21, a22]], 1, [[0.5]], [[1.0]], adj, [[1.0]],
+                              np.eye(2), h=0.5)
+
+
+def J(prob, F):
+    return ht.ModeFamily(prob, np.reshape(F, (prob.order, 1))).network_norm()[0]
+
+
+def test_scalar_optimum_matches_a_dense_grid():
+    prob = scalar_problem()
+    opt = global_optimum(prob, F0=[[0.5]], time_limit=30)
+    assert isinstance(opt, GlobalOptimum) and opt.kind == "certified"
+    assert opt.details["box_kind"] == "stabilising"
+    lo, hi = opt.box
+    grid = np.linspace(lo[0, 0], hi[0, 0], 801)[1:-1]
+    best = min(J(prob, [x]) for x in grid)
+    assert opt.lower <= best <= opt.upper / (1 - opt.rtol) + 1e-12
+    assert opt.upper == pytest.approx(J(prob, opt.F), rel=1e-12)
+    assert opt.gap <= opt.rtol and "certified" in opt.summary()
+
+
+def test_order2_optimum_matches_a_grid():
+    prob = order2_problem()
+    opt = global_optimum(prob, F0=[[0.5], [0.5]], time_limit=60, rtol=0.02)
+    assert opt.kind == "certified"
+    lo, hi = opt.box
+    g1 = np.linspace(lo[0, 0], hi[0, 0], 31)[1:-1]
+    g2 = np.linspace(lo[1, 0], hi[1, 0], 31)[1:-1]
+    best = min(J(prob, [x, y]) for x in g1 for y in g2)
+    assert opt.lower <= best
+    assert opt.upper <= best * (1 + 1e-9)       # the search beats a coarse grid
+
+
+@st.composite
+def small_problems(draw):
+    a = draw(st.floats(-0.95, 1.05))
+    bw = draw(st.floats(0.3, 2.0))
+    adj = draw(st.sampled_from([ADJ3, ADJ4]))
+    return scalar_problem(a=a, bw=bw, adj=adj)
+
+
+@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(small_problems(), st.integers(0, 2**31 - 1))
+def test_bracket_contains_the_random_search_best(prob, seed):
+    opt = global_optimum(prob, F0=np.zeros((1, 1)), time_limit=10)
+    lo, hi = opt.box
+    rng = np.random.default_rng(seed)
+    samples = rng.uniform(lo[0, 0], hi[0, 0], 200)
+    best = min(J(prob, [x]) for x in samples)
+    assert opt.lower <= best
+    if opt.kind == "certified":
+        assert opt.upper <= opt.lower / (1 - opt.rtol) + 1e-12
+
+
+@pytest.fixture(scope="module")
+def order2_bound():
+    prob = order2_problem()
+    return prob, network_lower_bound(prob, time_limit=10)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.floats(-3.0, 3.0), min_size=2, max_size=2))
+def test_network_bound_never_above_a_gain_norm(order2_bound, entries):
+    prob, nb = order2_bound
+    assert nb.lower <= J(prob, entries)
+
+
+def test_network_bound_against_designs_and_gamma_single(order2_bound):
+    prob, nb = order2_bound
+    assert isinstance(nb, NetworkLowerBound)
+    assert nb.gamma_single <= nb.lower <= nb.upper
+    assert nb.lower <= J(prob, nb.F) and "network lower bound" in nb.summary()
+    opt = global_optimum(prob, F0=nb.F, time_limit=30, rtol=0.02)
+    assert nb.lower <= opt.upper                          # never above the optimum's gain
+
+
+def test_network_bound_falls_back_with_many_entries():
+    prob = ht.TrackingProblem(0.9 * np.eye(7), 1, [[0.5]], [[1.0]], ADJ3, [[1.0]],
+                              np.eye(7), h=0.5)
+    nb = network_lower_bound(prob)
+    assert nb.method == "single-mode" and nb.lower == nb.gamma_single
+    assert "max_entries" in nb.details["reason"]
+
+
+def test_bad_arguments():
+    prob = scalar_problem()
+    big = ht.TrackingProblem(0.9 * np.eye(7), 1, [[0.5]], [[1.0]], ADJ3, [[1.0]], np.eye(7),
+                             h=0.5)
+    with pytest.raises(ht.ParameterError, match="7 entries"):
+        global_optimum(big, F0=np.zeros((7, 1)))
+    for kw in ({"rtol": 0.0}, {"rtol": 1.0}, {"time_limit": -1.0}, {"max_entries": 0}):
+        with pytest.raises(ht.ParameterError):
+            global_optimum(prob, F0=[[0.5]], **kw)
+    with pytest.raises(ht.InputTypeError):
+        global_optimum("not a problem")
+    with pytest.raises(ht.InputTypeError):
+        global_optimum(prob, F0=[[0.5]], box=np.ones(2))
+    with pytest.raises(ht.DimensionError):
+        global_optimum(prob, F0=[[0.5]], box=([[1.0]], [[0.0]]))
+    with pytest.raises(ht.DimensionError):
+        global_optimum(prob, F0=[[0.5], [0.1]])
+    directed = ht.TrackingProblem([[0.9]], 1, [[0.5]], [[1.0]],
+                                  np.array([[0, 0, 0], [1.0, 0, 0], [0, 1, 0]]), [[1.0]],
+                                  [[1.0]], h=0.5, require_undirected=False)
+    if not directed.is_undirected:
+        with pytest.raises(ht.TheoremNotApplicableError):
+            global_optimum(directed, F0=[[0.5]])
+
+
+def test_a_box_of_unstable_gains_is_refused():
+    prob = scalar_problem()
+    with pytest.raises(ht.InfeasibleError):
+        global_optimum(prob, F0=[[0.5]], box=([[50.0]], [[60.0]]), time_limit=10)
+
+
+def test_a_given_box_is_within_the_box():
+    prob = scalar_problem()
+    opt = global_optimum(prob, F0=[[0.2]], box=([[0.0]], [[0.4]]), time_limit=10)
+    assert opt.details["box_kind"] == "given" and 0.0 <= opt.F[0, 0] <= 0.4
+    assert opt.lower <= J(prob, [0.4]) and "search box" in opt.summary()
+
+
+@pytest.mark.slow
+def test_paper_example_network_bound_beats_gamma_single():
+    prob = ht.paper_example()
+    nb = network_lower_bound(prob, time_limit=120)
+    assert nb.lower > 1.2 * nb.gamma_single
+    assert nb.lower <= ht.ModeFamily(prob, ht.PAPER_PRINTED["F"]).network_norm()[0]
