@@ -255,3 +255,23 @@ def test_a_digraph_without_a_spanning_tree_or_with_negative_weights_is_refused()
     adj[2, 1] = -1.0
     with pytest.raises(GraphError, match="weights must be >= 0"):
         _directed(adj)
+
+
+# -- the spec and the CLI ------------------------------------------------------------------
+
+def test_directed_spec_runs_the_directed_routes(tmp_path):
+    import json
+    import os
+
+    from hinf_tracking.app.cli import main
+    from hinf_tracking.app.spec import load_spec, problem_from_spec
+
+    path = os.path.join(os.path.dirname(__file__), "..", "examples", "platoon6.toml")
+    problem, _ = problem_from_spec(load_spec(path))
+    assert not problem.is_undirected and problem.adjacency[2, 1] > 0 == problem.adjacency[1, 2]
+    main(["design", path, "--out", str(tmp_path), "--quiet"])
+    results = json.loads((tmp_path / "results.json").read_text())
+    methods = [d["method"] for d in results["directed"]["designs"]]
+    assert methods[0] == "disk" and "theorem2" not in results
+    for row in results["norms"].values():
+        assert row["kind"] == "exact" and row["route"] == "direct"

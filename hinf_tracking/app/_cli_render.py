@@ -155,7 +155,8 @@ def _simulation_text(sim):
             ["sqrt(sum|e|^2 / sum|w|^2), paper's disturbance", fmt(sim["sqrt_energy_ratio"])],
             ["exact network norm (bound on that ratio)", fmt(sim["achieved_gamma"])],
             ["certified gamma", fmt(sim["certified_gamma"])]]
-    return ["\nSimulation (our Theorem 2 F)", table(rows, ["quantity", "value"])]
+    return [f"\nSimulation ({sim.get('gain', 'our Theorem 2 F')})",
+            table(rows, ["quantity", "value"])]
 
 
 def _link_failures_text(res):
@@ -223,10 +224,16 @@ def render_text(run, opts, written):
         The sections, one table each, then the "Wrote ..." line.
     """
     lines = _analysis_text(run["analysis"], opts.printed)
-    lines += _theorem2_text(run["theorem2"], opts.printed, opts.radius, opts.lambda_range)
+    if "directed" in run:
+        from ._cli_directed import directed_text
+
+        lines += directed_text(run["directed"])
+    else:
+        lines += _theorem2_text(run["theorem2"], opts.printed, opts.radius, opts.lambda_range)
     if "optimal" in run:
         lines += _designs_text(run["optimal"], opts.gamma)
-    lines += _norms_text(run["norms"])
+    if run["norms"]:
+        lines += _norms_text(run["norms"])
     lines += _simulation_text(run["simulation"]["entry"])
     if "link_failures" in run:
         lines += _link_failures_text(run["link_failures"])
@@ -278,6 +285,13 @@ def results_record(problem, run, opts):
     results.update(kappa0=analysis["kappa0"], kappa=analysis["kappa"],
                    eigenvalues=analysis["eigenvalues"].tolist(),
                    lambda0=analysis["lambda0"], detectable=analysis["detectable"])
+    if "directed" in run:
+        from ._cli_directed import directed_norm_entry
+
+        results["directed"] = {k: v for k, v in run["directed"].items() if k != "norms"}
+        results["norms"] = directed_norm_entry(run["directed"]["norms"])
+        results["simulation"] = run["simulation"]["entry"]
+        return results
     results["theorem2"] = run["theorem2"]
     if opts.radius is not None or opts.lambda_range is not None:
         results["constraints"] = {"radius": opts.radius, "lambda_range": (

@@ -204,7 +204,7 @@ def _edges(value, dotted, table):
         raise SpecError(f"spec key {dotted!r} must be a list of [from, to] or "
                         f"[from, to, weight] rows, got {short(value)}")
     nodes = table.get("nodes")
-    mirror = table.get("undirected_followers", True) is not False
+    mirror = table.get("undirected_followers", not table.get("directed", False)) is True
     seen = {}
     for k, edge in enumerate(value):
         if not (isinstance(edge, list) and len(edge) in (2, 3)):

@@ -174,6 +174,10 @@ def _run_stages(opts, progress):
         link-failure and study tables, the figures).
     """
     problem, gamma, eps = opts.problem, opts.gamma, opts.eps
+    if not problem.is_undirected:
+        from ._cli_directed import directed_run
+
+        return directed_run(opts, progress)
     run = {"written": []}
     progress("analysis: κ, D̆ and its eigenvalues")
     run["analysis"] = analyse(problem)

@@ -172,8 +172,11 @@ SCHEMA = {
                      unit="nodes"),
         "edges": Key("edges", "[from, to] or [from, to, weight] rows: 'to' receives from "
                      "'from' (weight > 0, default 1)"),
-        "undirected_followers": Key("bool", "mirror every follower-follower edge",
-                                    default=True)},
+        "undirected_followers": Key("bool", "mirror every follower-follower edge "
+                                    "(default: true unless directed)"),
+        "directed": Key("bool", "directed follower links: Theorem 1 does not apply and the "
+                        "directed routes run (disk design, stacked network norm)",
+                        default=False)},
         required=True,
         exclusive=((("adjacency",), ("nodes", "edges", "undirected_followers")),),
         one_of=(("adjacency",), ("nodes", "edges"))),

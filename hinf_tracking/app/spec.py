@@ -21,6 +21,8 @@ Schema (keys in ``[brackets]`` are tables; see ``examples/ring6.toml``)::
     edges = [[0, 1, 1.0], ...]      #   [from, to, weight > 0]: "to" receives from "from"
     undirected_followers = true     #   optional: add the reverse of every
                                     #   follower-follower edge (default true)
+    directed = false                # optional: directed follower links (the
+                                    #   directed routes run instead of Theorem 2)
 
     [performance]
     C = [[...]]                     # either the p x n*m0 matrix,
@@ -211,7 +213,7 @@ def _adjacency(spec):
     if "adjacency" in graph:
         return matrix_at(spec, "graph.adjacency")
     nodes = graph["nodes"]
-    sym = graph.get("undirected_followers", True)
+    sym = graph.get("undirected_followers", not graph.get("directed", False))
     A = np.zeros((nodes, nodes))
     for edge in graph["edges"]:
         u, v = int(edge[0]), int(edge[1])
@@ -387,7 +389,8 @@ def problem_from_spec(spec, limits=None, *, allow_remote_scheduler=False):
     kwargs = dict(leader_A=matrix_at(spec, "leader.A"), m0=spec["leader"]["m0"],
                   follower_A=matrix_at(spec, "followers.A"),
                   B_w=matrix_at(spec, "followers.B_w"), E=matrix_at(spec, "followers.E"),
-                  adjacency=_adjacency(spec), h=float(spec["graph"]["h"]))
+                  adjacency=_adjacency(spec), h=float(spec["graph"]["h"]),
+                  require_undirected=not spec["graph"].get("directed", False))
     order = kwargs["leader_A"].shape[0]
     check_memory(lmi_bytes(order), limits,
                  f"spec key 'leader.A' of order {order}: setting up Theorem 2's LMI",

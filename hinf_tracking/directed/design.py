@@ -77,6 +77,11 @@ class DirectedDesign:
         return float(self.achieved.lower)
 
     @property
+    def spectral_radius(self):
+        """Largest spectral radius over the modes: the slowest decay rate of the error."""
+        return float(directed_stability(self.problem, self.F).spectral_radius)
+
+    @property
     def link_norm(self):
         """The largest per-link transfer norm (0 without follower links)."""
         return max((row["norm"] for row in self.links), default=0.0)
@@ -88,6 +93,7 @@ class DirectedDesign:
                 "achieved_gamma": self.achieved_gamma, "achieved_kind": self.achieved.kind,
                 "achieved_upper": self.achieved.upper, "status": self.status,
                 "F": self.F.ravel().tolist(), "link_norm": self.link_norm,
+                "spectral_radius": self.spectral_radius,
                 "disk": None if cert is None else {
                     "center": cert.disk.center, "radius": cert.disk.radius,
                     "cond_theta": cert.disk.cond, "theta": cert.disk.label,
