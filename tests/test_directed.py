@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import hinf_tracking as ht
-from hinf_tracking.analysis.stacked import stacked_matrices, stacked_state_matrix
+from hinf_tracking.analysis.stacked import stacked_state_matrix
 from hinf_tracking.directed import (certify_disk, directed_eigenvalues,
                                     directed_network_norm, directed_ring_adjacency,
                                     directed_stability, link_norms, platoon_adjacency,

@@ -8,10 +8,7 @@ the route that measured it.  Private module: :mod:`hinf_tracking.app.cli` is its
 only user.
 """
 
-import numpy as np
-
 from ..exceptions import HinfTrackingError
-from ._cli_render import fmt, table
 from ._cli_stages import analyse, simulate_runs
 
 __all__ = []  # private module
@@ -74,26 +71,3 @@ def directed_run(opts, progress):
                                       opts.theta0, opts.disturbance)
     run["simulation"]["entry"]["gain"] = f"the {best.method} gain, the smallest certified gamma"
     return run
-
-
-def directed_text(directed):
-    """The tables of the directed designs and norms."""
-    lines = [f"\n{label}: failed ({reason})" for label, reason in directed["failed"]]
-    lines.append("\nDirected follower graph: Theorem 1 does not apply (designs certified "
-                 "by a disk and a local LMI, or by the exact norm of the stacked system)")
-    rows = [[d["method"], fmt(d["gamma"]), fmt(d["achieved_gamma"]), d["achieved_kind"],
-             fmt(d["link_norm"], 6), fmt(d["spectral_radius"], 6), f"{d['solve_time']:.2f}",
-             fmt(d["F"])] for d in directed["designs"]]
-    lines.append(table(rows, ["method", "certified gamma", "achieved", "kind",
-                              "largest link norm", "spectral radius", "time (s)", "F"]))
-    rows = [[r["gain"], r["kind"], fmt(r["lower"]), fmt(r["upper"]), r["route"],
-             f"{r['seconds']:.2f}"] for r in directed["norms"]]
-    lines.append("\nNetwork H-infinity norms (stacked system)")
-    lines.append(table(rows, ["gain", "kind", "lower", "upper", "route", "time (s)"]))
-    return lines
-
-
-def directed_norm_entry(rows):
-    """The ``norms`` record of results.json for a directed run (finite numbers or None)."""
-    return {r["gain"]: {k: (None if isinstance(v, float) and not np.isfinite(v) else v)
-                        for k, v in r.items() if k != "gain"} for r in rows}

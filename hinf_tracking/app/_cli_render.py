@@ -204,6 +204,29 @@ def _study_text(df, opts):
     return lines
 
 
+def _directed_text(directed):
+    """The tables of the directed designs and norms."""
+    lines = [f"\n{label}: failed ({reason})" for label, reason in directed["failed"]]
+    lines.append("\nDirected follower graph: Theorem 1 does not apply (designs certified "
+                 "by a disk and a local LMI, or by the exact norm of the stacked system)")
+    rows = [[d["method"], fmt(d["gamma"]), fmt(d["achieved_gamma"]), d["achieved_kind"],
+             fmt(d["link_norm"], 6), fmt(d["spectral_radius"], 6), f"{d['solve_time']:.2f}",
+             fmt(d["F"])] for d in directed["designs"]]
+    lines.append(table(rows, ["method", "certified gamma", "achieved", "kind",
+                              "largest link norm", "spectral radius", "time (s)", "F"]))
+    rows = [[r["gain"], r["kind"], fmt(r["lower"]), fmt(r["upper"]), r["route"],
+             f"{r['seconds']:.2f}"] for r in directed["norms"]]
+    lines.append("\nNetwork H-infinity norms (stacked system)")
+    lines.append(table(rows, ["gain", "kind", "lower", "upper", "route", "time (s)"]))
+    return lines
+
+
+def _directed_norm_entry(rows):
+    """The ``norms`` record of results.json for a directed run (finite numbers or None)."""
+    return {r["gain"]: {k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+                        for k, v in r.items() if k != "gain"} for r in rows}
+
+
 def render_text(run, opts, written):
     """The text that :func:`~hinf_tracking.app.cli.run_pipeline` prints.
 
@@ -225,9 +248,7 @@ def render_text(run, opts, written):
     """
     lines = _analysis_text(run["analysis"], opts.printed)
     if "directed" in run:
-        from ._cli_directed import directed_text
-
-        lines += directed_text(run["directed"])
+        lines += _directed_text(run["directed"])
     else:
         lines += _theorem2_text(run["theorem2"], opts.printed, opts.radius, opts.lambda_range)
     if "optimal" in run:
@@ -286,10 +307,8 @@ def results_record(problem, run, opts):
                    eigenvalues=analysis["eigenvalues"].tolist(),
                    lambda0=analysis["lambda0"], detectable=analysis["detectable"])
     if "directed" in run:
-        from ._cli_directed import directed_norm_entry
-
         results["directed"] = {k: v for k, v in run["directed"].items() if k != "norms"}
-        results["norms"] = directed_norm_entry(run["directed"]["norms"])
+        results["norms"] = _directed_norm_entry(run["directed"]["norms"])
         results["simulation"] = run["simulation"]["entry"]
         return results
     results["theorem2"] = run["theorem2"]
