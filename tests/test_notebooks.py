@@ -68,10 +68,10 @@ def _tags(cell):
     return set(cell.get("metadata", {}).get("tags", []))
 
 
-def test_the_four_notebooks_are_there():
+def test_the_five_notebooks_are_there():
     assert [p.name for p in NOTEBOOKS] == [
         "01_paper_example.ipynb", "02_modes_vs_network.ipynb",
-        "03_topology_and_design.ipynb", "04_robust_design.ipynb"]
+        "03_topology_and_design.ipynb", "04_robust_design.ipynb", "05_platoon.ipynb"]
 
 
 def test_valid_and_committed_without_outputs(nb):
