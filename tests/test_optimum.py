@@ -146,3 +146,19 @@ def test_paper_example_network_bound_beats_gamma_single():
     nb = network_lower_bound(prob, time_limit=120)
     assert nb.lower > 1.2 * nb.gamma_single
     assert nb.lower <= ht.ModeFamily(prob, ht.PAPER_PRINTED["F"]).network_norm()[0]
+
+
+def test_design_with_optimality_reports_the_bracket_in_its_summary_and_the_cli_table():
+    from hinf_tracking.app._cli_render import _designs_text
+    from hinf_tracking.synthesis.optimality import with_optimality
+
+    prob = order2_problem()
+    d = ht.tune(prob, np.array([[0.1], [0.5]]), maxiter=20)
+    d2 = with_optimality(d, time_limit=5.0, rtol=0.05)
+    s = d2.summary()
+    lo, hi = s["optimum_bracket"]
+    assert lo <= hi <= d.achieved_gamma * (1 + 1e-9)
+    assert s["best_lower_bound"] == pytest.approx(lo) and lo >= d.lower_bound
+    assert "optimum_bracket" in d.summary() and d.summary()["optimum_bracket"] is None
+    text = "\n".join(_designs_text({"infeasible": [], "summaries": [d.summary(), s]}, None))
+    assert "the optimum over every gain is in" in text

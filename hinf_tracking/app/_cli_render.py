@@ -128,14 +128,22 @@ def _designs_text(optimal, gamma):
     """The failed optimal designs, then the table of every design."""
     lines = [f"\n{label}: infeasible ({reason})" for label, reason in optimal["infeasible"]]
     designs = optimal["summaries"]
+    best = max(d.get("best_lower_bound", d["lower_bound"]) for d in designs)
     lines.append("\nDesigns (certified gamma: what the method proves; achieved: exact norm; "
-                 f"lower bound for any gain: {fmt(designs[0]['lower_bound'])})")
+                 f"lower bound for any gain: {fmt(best)}"
+                 + ("" if best == designs[0]["lower_bound"] else
+                    f", gamma_single {fmt(designs[0]['lower_bound'])}") + ")")
+    for d in designs:
+        if d.get("optimum_bracket"):
+            lo, hi = d["optimum_bracket"]
+            lines.append(f"the optimum over every gain is in [{fmt(lo, 6)}, {fmt(hi, 6)}] "
+                         "(branch and bound over F)")
     rows = [[d["method"] + (" (gamma fixed)" if i == 0 and gamma is not None else ""),
              fmt(d["gamma"]), fmt(d["achieved_gamma"]), fmt(d["optimality_ratio"]),
              fmt(d["spectral_radius"], 6), f"{d['solve_time']:.3f}", fmt(d["F"])]
             for i, d in enumerate(designs)]
     lines.append(table(rows, ["method", "certified gamma", "achieved gamma",
-                              "ratio (achieved / lower bound)", "spectral radius",
+                              "ratio (achieved / gamma_single)", "spectral radius",
                               "time (s)", "F"]))
     return lines
 

@@ -199,14 +199,14 @@ def _check_printed(printed):
 
 def check_options(problem, out_dir, *, gamma, eps, optimise, steps, disturbance_steps,
                   theta0, disturbance, reference_F, printed, quiet, figures, radius,
-                  lambda_range, robustness, study, max_memory=None):
+                  lambda_range, robustness, study, max_memory=None, optimality_time=None):
     """Every argument of ``run_pipeline``, checked in the order of its signature.
 
     Parameters
     ----------
     problem, out_dir, gamma, eps, optimise, steps, disturbance_steps, theta0, \
 disturbance, reference_F, printed, quiet, figures, radius, lambda_range, \
-robustness, study, max_memory
+robustness, study, max_memory, optimality_time
         As :func:`hinf_tracking.app.cli.run_pipeline`.
 
     Returns
@@ -246,6 +246,8 @@ robustness, study, max_memory
     opts.robustness = _check_section(robustness, "robustness", ROBUSTNESS_KEYS)
     opts.study = _check_section(study, "study", STUDY_KEYS)
     opts.constraints = {"radius": opts.radius, "lambda_range": opts.lambda_range}
+    opts.optimality_time = as_positive_float(optimality_time, "optimality_time",
+                                             allow_none=True)
     limits = Limits(max_memory=max_memory)
     check_memory(simulation_bytes(problem.n_followers, problem.order, problem.p, problem.m_w,
                                   opts.steps, opts.disturbance_steps), limits,
@@ -305,7 +307,7 @@ def design_theorem2(problem, gamma, eps, constraints):
     return design, summary
 
 
-def optimal_designs(problem, first, gamma, constraints):
+def optimal_designs(problem, first, gamma, constraints, optimality_time=None):
     """theorem2-optimal (when `gamma` was fixed), spectrum-optimal, then tune.
 
     Parameters
@@ -317,6 +319,8 @@ def optimal_designs(problem, first, gamma, constraints):
         The level of `first` (None: it already is theorem2-optimal).
     constraints : dict
         ``radius`` and ``lambda_range`` for ``synthesize``.
+    optimality_time : float, optional
+        Seconds for ``with_optimality`` on the tuned design (None: not run).
 
     Returns
     -------
@@ -342,6 +346,10 @@ def optimal_designs(problem, first, gamma, constraints):
         gains.append((label, d.F))
     best = min(designs, key=lambda d: d.achieved_gamma)
     t = tune(problem, best.F)
+    if optimality_time is not None:
+        from ..synthesis.optimality import with_optimality
+
+        t = with_optimality(t, time_limit=optimality_time)
     designs.append(t)
     gains.append(("tuned", t.F))
     return {"gains": gains, "summaries": [d.summary() for d in designs],

@@ -72,7 +72,7 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
                  disturbance_steps=600, theta0=None, disturbance="paper",
                  reference_F=None, printed=None, quiet=False, figures=True,
                  radius=None, lambda_range=None, robustness=None, study=None,
-                 max_memory=None):
+                 max_memory=None, optimality_time=None):
     """Analysis, design, simulation and figures for one problem.
 
     Parameters
@@ -118,6 +118,10 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
         ``out_dir/csv`` (neither named like the pipeline's own files).
     max_memory : int, optional
         Bytes the simulations may keep (default: 4 GiB), checked first.
+    optimality_time : float, optional
+        Seconds for :func:`~hinf_tracking.synthesis.optimality.with_optimality` on the tuned
+        design (the certified optimum bracket, or the network lower bound);
+        None: not computed, the table shows γ_single.
 
     Returns
     -------
@@ -144,7 +148,7 @@ def run_pipeline(problem, out_dir, *, gamma=1.0, eps=0.25, optimise=True, steps=
                          disturbance=disturbance, reference_F=reference_F, printed=printed,
                          quiet=quiet, figures=figures, radius=radius,
                          lambda_range=lambda_range, robustness=robustness, study=study,
-                         max_memory=max_memory)
+                         max_memory=max_memory, optimality_time=optimality_time)
     check_out_dir(opts)                 # created and written to before any work
     progress = _Progress(opts.quiet, 4 + opts.optimise + opts.figures
                          + (opts.robustness is not None) + (opts.study is not None))
@@ -191,8 +195,11 @@ def _run_stages(opts, progress):
     if opts.reference_F is not None:
         gains.insert(0, ("paper's printed F", opts.reference_F))
     if opts.optimise:
-        progress("optimal designs: theorem2 (bisection), spectrum, tune")
-        run["optimal"] = optimal_designs(problem, design, gamma, opts.constraints)
+        progress("optimal designs: theorem2 (bisection), spectrum, tune"
+                 + (f", optimum bracket ({opts.optimality_time:g} s)"
+                    if opts.optimality_time else ""))
+        run["optimal"] = optimal_designs(problem, design, gamma, opts.constraints,
+                                         opts.optimality_time)
         gains += run["optimal"]["gains"]
     progress("per-mode and network H∞ norms")
     run["norms"] = network_norms(problem, gains)
@@ -285,6 +292,9 @@ def _parser():
         sp_.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
         sp_.add_argument("--no-optimise", action="store_true",
                          help="skip the optimal designs and tuning")
+        sp_.add_argument("--optimality", type=float, default=None, metavar="SECONDS",
+                         help="also bracket the optimum (branch and bound over F) or "
+                              "bound it from below, for SECONDS (default: not run)")
     return p
 
 
@@ -302,7 +312,9 @@ def _design(args):
                  theta0=opts.theta0, disturbance=opts.disturbance,
                  quiet=args.quiet, figures=not args.no_figures,
                  radius=opts.radius, lambda_range=opts.lambda_range,
-                 robustness=opts.robustness, study=opts.study, max_memory=args.max_memory)
+                 robustness=opts.robustness, study=opts.study, max_memory=args.max_memory,
+                 optimality_time=(args.optimality if args.optimality is not None
+                                  else opts.optimality_time))
 
 
 def main(argv=None):
@@ -340,7 +352,8 @@ def main(argv=None):
             run_pipeline(problem, args.out, gamma=PAPER_PRINTED["gamma"],
                          eps=PAPER_PRINTED["eps"], optimise=not args.no_optimise,
                          reference_F=PAPER_PRINTED["F"], printed=PAPER_PRINTED,
-                         quiet=args.quiet, figures=not args.no_figures)
+                         quiet=args.quiet, figures=not args.no_figures,
+                         optimality_time=args.optimality)
         else:
             _design(args)
     except SpecError as exc:

@@ -188,7 +188,9 @@ SCHEMA = {
         "gamma": _pos("its level (omitted: minimised)"),
         "eps": _pos("its ε (omitted: optimised)"),
         "optimise": Key("bool", "also run theorem2-optimal, spectrum and tune",
-                        default=True)}),
+                        default=True),
+        "optimality_time": _pos("seconds to bracket the optimum (branch and bound over F) "
+                                "or bound it from below (omitted: not run)")}),
     "simulation": Table("the agent-level runs", {
         "steps": Key("integer", "length of the undisturbed run", default=3000, low=1,
                      unit="steps"),

@@ -32,6 +32,7 @@ Schema (keys in ``[brackets]`` are tables; see ``examples/ring6.toml``)::
     gamma = 1.0                     # level of the Theorem 2 feasibility run (> 0)
     eps = 0.25                      # its ε > 0 (omit: optimised)
     optimise = true                 # also run theorem2-optimal, spectrum, tune
+    optimality_time = 60            # optional: bracket the optimum for 60 s
 
     [simulation]                    # optional
     steps = 3000                    # undisturbed run (steps >= 1)
@@ -298,6 +299,8 @@ class SpecOptions:
     gamma, eps : float or None
         ``[design]`` (None: minimised, optimised).
     optimise : bool
+    optimality_time : float or None
+        ``design.optimality_time``: seconds for the optimum bracket.
     steps, disturbance_steps : int
     theta0 : ndarray
     disturbance : {"paper", "none"}
@@ -333,6 +336,8 @@ class SpecOptions:
         self.gamma = None if gamma is None else float(gamma)
         self.eps = None if eps is None else float(eps)
         self.optimise = spec_value(spec, "design.optimise")
+        opt_time = spec_value(spec, "design.optimality_time")
+        self.optimality_time = None if opt_time is None else float(opt_time)
         self.steps = spec_value(spec, "simulation.steps")
         self.disturbance_steps = spec_value(spec, "simulation.disturbance_steps")
         theta0 = spec_value(spec, "simulation.theta0")

@@ -15,6 +15,7 @@ from . import lmi
 from . import lmi_design
 from . import methods
 from . import network_bound
+from . import optimality
 from . import optimum
 from . import scaling
 from . import solvers
@@ -26,10 +27,11 @@ from .lmi import *  # noqa: F401,F403
 from .lmi_design import *  # noqa: F401,F403
 from .methods import *  # noqa: F401,F403
 from .network_bound import *  # noqa: F401,F403
+from .optimality import *  # noqa: F401,F403
 from .optimum import *  # noqa: F401,F403
 from .scaling import *  # noqa: F401,F403
 from .solvers import *  # noqa: F401,F403
 
 _MODULES = (bounds, certificates, design, gamma_search, lmi, lmi_design, methods,
-            network_bound, optimum, scaling, solvers)
+            network_bound, optimality, optimum, scaling, solvers)
 __all__ = list(dict.fromkeys(name for module in _MODULES for name in module.__all__))

@@ -186,6 +186,17 @@ class Design:
         return _lower_bound(self.problem)
 
     @property
+    def best_lower_bound(self):
+        """The tightest proven lower bound known for this problem: γ_single, or the
+        optimum bracket's / network bound's lower end when
+        :func:`~hinf_tracking.synthesis.optimality.with_optimality` computed one."""
+        known = [self.lower_bound]
+        for key in ("optimum", "network_bound"):
+            if key in self.details:
+                known.append(float(self.details[key]["lower"]))
+        return float(max(known))
+
+    @property
     def optimality_ratio(self):
         """``achieved_gamma / lower_bound`` (>= 1; 1 would be optimal)."""
         lb = self.lower_bound
@@ -217,6 +228,9 @@ class Design:
                 "iterations": self.iterations,
                 "spectral_radius": self.spectral_radius,
                 "lower_bound": self.lower_bound, "optimality_ratio": self.optimality_ratio,
+                "best_lower_bound": self.best_lower_bound,
+                "optimum_bracket": (None if "optimum" not in self.details else [
+                    self.details["optimum"]["lower"], self.details["optimum"]["upper"]]),
                 "mode_norms": self.mode_norms.tolist()}
 
     def __repr__(self):
