@@ -275,3 +275,12 @@ def test_directed_spec_runs_the_directed_routes(tmp_path):
     assert methods[0] == "disk" and "theorem2" not in results
     for row in results["norms"].values():
         assert row["kind"] == "exact" and row["route"] == "direct"
+
+
+def test_an_unstable_network_has_norm_inf_on_both_routes():
+    prob = _directed(directed_ring_adjacency(6, n_pins=2))
+    F = 40 * F_PAPER                                     # far too much gain
+    assert directed_stability(prob, F).stable is False
+    for route in ("direct", "sparse"):
+        res = directed_network_norm(prob, F, route=route)
+        assert res.kind == "exact" and np.isinf(res.value)

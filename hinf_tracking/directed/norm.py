@@ -105,29 +105,26 @@ def _direct(problem, F, tol, t0):
                         "the stability rule on the stacked state matrix")
 
 
+def _unstable(problem, F, stab, t0):
+    """The norm of an unstable network: inf, at the angle of its worst pole."""
+    mode = problem.leader_A - (1.0 - stab.worst_lambda) * F @ problem.C_tilde
+    ev = np.linalg.eigvals(mode)
+    pole = ev[int(np.argmax(np.abs(ev)))]
+    return DirectedNorm("exact", float("inf"), float("inf"),
+                        abs(float(np.angle(pole))) / as_dt_value(problem.dt), "sparse",
+                        time.perf_counter() - t0, 0, "unstable", stab.how)
+
+
 def _sparse(problem, F, rtol, t0, certify):
     from .disk import disk_certificate
 
     stab = directed_stability(problem, F)
-    dtv = as_dt_value(problem.dt)
-    cert = None
-    if stab.stable is None or certify:
-        cert = disk_certificate(problem, F)
-    if stab.stable is False or (stab.stable is None and cert is None):
-        how = stab.how if stab.stable is False else "undecided, and no disk certificate"
-        if stab.stable is None:
-            from ..exceptions import InexactNormError
-
-            raise InexactNormError(
-                "the directed network's stability could not be proven: a strongly "
-                "connected component is too large for its eigenvalues and no disk "
-                "certificate exists for this gain", result=None)
-        return DirectedNorm("exact", float("inf"), float("inf"),
-                            float(np.angle(stab.worst_lambda) * 0.0), "sparse",
-                            time.perf_counter() - t0, 0, "unstable", how)
+    if stab.stable is False:
+        return _unstable(problem, F, stab, t0)
+    cert = disk_certificate(problem, F) if (stab.stable is None or certify) else None
     transfer = SparseTransfer(stacked_state_matrix(problem, F), problem.B_hat_w, problem.C,
                               problem.n_followers)
-    low, w = peak_search(transfer, rtol)
+    low, w = peak_search(transfer, rtol)      # a lower end even if the network is unstable
     upper, source = float("inf"), "none (no disk certificate for this gain)"
     if cert is not None:
         upper, source = max(cert.gamma, low), (
@@ -136,9 +133,15 @@ def _sparse(problem, F, rtol, t0, certify):
     kind = "exact" if upper <= low * (1 + rtol) else "bracket"
     if kind == "exact":
         upper = low
-    how = stab.how if stab.stable else "the disk certificate (a strict Lyapunov function)"
-    return DirectedNorm(kind, float(low), float(upper), float(w) / dtv, "sparse",
-                        time.perf_counter() - t0, transfer.evaluations, source, how)
+    if stab.stable:
+        how = stab.how
+    elif cert is not None:
+        how = "the disk certificate (a strict Lyapunov function)"
+    else:
+        how = ("undecided: a strongly connected component is too large for its "
+               "eigenvalues and no disk certificate exists (the upper end is inf)")
+    return DirectedNorm(kind, float(low), float(upper), float(w) / as_dt_value(problem.dt),
+                        "sparse", time.perf_counter() - t0, transfer.evaluations, source, how)
 
 
 @single_threaded_blas
@@ -168,12 +171,14 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
     Returns
     -------
     DirectedNorm
+        On the sparse route, when stability cannot be decided (a strongly
+        connected component above
+        :data:`~hinf_tracking.directed.stability.DENSE_BLOCK_MAX` and no disk
+        certificate), a bracket with an infinite upper end: the evaluations
+        are lower ends of the norm whether or not the network is stable.
 
     Raises
     ------
-    InexactNormError
-        Sparse route: stability could not be decided (a huge strongly connected
-        component and no disk certificate).
     ParameterError, InputTypeError
         A bad argument.
 
