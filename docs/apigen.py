@@ -45,6 +45,11 @@ GROUPS = (
      "The network norm of thousands of followers from part of the spectrum of "
      "D̆, and norms known only to lie in a bracket.",
      ("spectral", "analysis.brackets")),
+    ("Directed graphs",
+     "Follower graphs that break Assumption 1: platoons and digraphs, stability "
+     "through the complex modes, the stacked network norm, disk-certified designs "
+     "and string stability.",
+     ("directed",)),
     ("Robustness",
      "Link failures and switching topologies.",
      ("robust",)),
