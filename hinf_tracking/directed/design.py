@@ -31,10 +31,13 @@ from ..exceptions import CertificateError, InfeasibleError
 from ..lti.stability import is_detectable
 from .disk import candidate_disks, certify_disk, disk_certificate
 from .links import link_norms
-from .norm import directed_network_norm
+from .norm import MAX_DIRECT_STATES, directed_network_norm
 from .stability import directed_stability
 
-__all__ = ["DirectedDesign", "disk_synthesize", "certified_design"]
+__all__ = ["DirectedDesign", "disk_synthesize", "certified_design", "LINK_SLACK"]
+
+#: relative slack on the smallest link norm found, for the string-stable tuning
+LINK_SLACK = 1e-3
 
 
 @dataclass(frozen=True)
@@ -168,7 +171,10 @@ def disk_synthesize(problem, *, string_stable=False, radius=0.999, link_tol=None
         Then minimise the largest per-link transfer norm
         (:func:`~hinf_tracking.directed.tune.minimise_link_norm`, measured
         exactly by AB13DD) from the disk design, with every mode's spectral
-        radius at most `radius`; γ is then re-certified for the new gain.
+        radius at most `radius`, and (when the stacked system is small enough
+        for AB13DD) the network norm under the link bound ``1 + link_tol`` (or
+        the smallest link norm found plus :data:`LINK_SLACK`, relative); γ is
+        then re-certified for the new gain.
     radius : float, optional
         The decay-rate bound of the string-stable design (default 0.999).
     link_tol : float, optional
@@ -223,7 +229,7 @@ def disk_synthesize(problem, *, string_stable=False, radius=0.999, link_tol=None
     """
     from ..exceptions import NotDetectableError
     from ..synthesis.solvers import check_solver
-    from .tune import minimise_link_norm
+    from .tune import minimise_link_norm, tune_directed
 
     t0 = time.perf_counter()
     problem = as_problem(problem)
@@ -251,15 +257,19 @@ def disk_synthesize(problem, *, string_stable=False, radius=0.999, link_tol=None
     if not string_stable:
         return certified_design(problem, best.F, "disk", t0, best,
                                 f"certified by the disk LMI ({len(disks)} disks tried)")
-    F, link = minimise_link_norm(problem, best.F, radius_max=max(
-        radius, directed_stability(problem, best.F).spectral_radius))
+    rho = max(radius, directed_stability(problem, best.F).spectral_radius)
+    F, link = minimise_link_norm(problem, best.F, radius_max=rho)
     if link_tol is not None and link > 1.0 + link_tol:
         raise InfeasibleError(
             f"the smallest largest link norm found is {link:.6g}, above 1 + link_tol = "
             f"{1 + link_tol:.6g}", hint="raise link_tol, or radius (a slower decay)")
+    link_max = 1.0 + link_tol if link_tol is not None else link * (1.0 + LINK_SLACK)
+    if problem.n_followers * problem.order <= MAX_DIRECT_STATES:
+        F, _ = tune_directed(problem, F, radius_max=rho, link_max=link_max, maxiter=100)
     cert = disk_certificate(problem, F, disks=disks, p_max=p_max, solver=solver)
     return certified_design(problem, F, "disk (string stable)", t0, cert,
-                            f"link norm {link:.6g} minimised from the disk design")
+                            f"link norm {link:.6g} minimised from the disk design, then the "
+                            f"network norm under link norm <= {link_max:.6g}")
 
 
 def certified_design(problem, F, method, t0, cert=None, status=""):

@@ -42,8 +42,13 @@ def _radius_bound(problem, F0, radius_max):
     return as_radius(radius_max, "radius_max")
 
 
-def _search(problem, F0, cost, rho_max, maxiter, deadline):
-    """Nelder–Mead on `cost` with the radius bound as a barrier; best (value, F)."""
+def _largest_link(problem, F):
+    return max((row["norm"] for row in link_norms(problem, F)), default=0.0)
+
+
+def _search(problem, F0, cost, rho_max, maxiter, deadline, link_max=None):
+    """Nelder–Mead on `cost` with the radius bound (and the link bound) as a
+    barrier; best (value, F)."""
     from scipy.optimize import minimize
 
     shape = F0.shape
@@ -55,6 +60,8 @@ def _search(problem, F0, cost, rho_max, maxiter, deadline):
         F = f.reshape(shape)
         stab = directed_stability(problem, F)
         if stab.stable is not True or stab.spectral_radius > rho_max * (1 + 1e-12):
+            return 1e300
+        if link_max is not None and _largest_link(problem, F) > link_max:
             return 1e300
         value = cost(F)
         if value < best[0]:
@@ -83,7 +90,8 @@ def _check(problem, F0, maxiter, time_limit):
     return problem, F0, maxiter, deadline
 
 
-def tune_directed(problem, F0, *, maxiter=200, time_limit=None, radius_max="F0"):
+def tune_directed(problem, F0, *, maxiter=200, time_limit=None, radius_max="F0",
+                  link_max=None):
     """Minimise the exact network norm on a directed graph, from F0.
 
     Parameters
@@ -97,6 +105,9 @@ def tune_directed(problem, F0, *, maxiter=200, time_limit=None, radius_max="F0")
         Seconds; the best point so far is returned when spent.
     radius_max : "F0", float or None, optional
         Bound on the largest mode spectral radius ("F0": that of F0).
+    link_max : float, optional
+        Bound on the largest per-link transfer norm (string stability); F0 must
+        meet it.
 
     Returns
     -------
@@ -123,11 +134,15 @@ def tune_directed(problem, F0, *, maxiter=200, time_limit=None, radius_max="F0")
     """
     problem, F0, maxiter, deadline = _check(problem, F0, maxiter, time_limit)
     rho_max = _radius_bound(problem, F0, radius_max)
+    if link_max is not None:
+        link_max = as_positive_float(link_max, "link_max")
+        if _largest_link(problem, F0) > link_max:
+            raise InfeasibleError(f"F0's largest link norm exceeds link_max = {link_max:g}")
 
     def cost(F):
         return directed_network_norm(problem, F, certify=False).lower
 
-    value, F = _search(problem, F0, cost, rho_max, maxiter, deadline)
+    value, F = _search(problem, F0, cost, rho_max, maxiter, deadline, link_max)
     return F, float(value)
 
 
@@ -166,8 +181,6 @@ def minimise_link_norm(problem, F0, *, radius_max=0.999, maxiter=400, time_limit
         raise InfeasibleError(f"F0's largest mode spectral radius exceeds radius_max = "
                               f"{rho_max:g}")
 
-    def cost(F):
-        return max((row["norm"] for row in link_norms(problem, F)), default=0.0)
-
-    value, F = _search(problem, F0, cost, rho_max, maxiter, deadline)
+    value, F = _search(problem, F0, lambda F: _largest_link(problem, F), rho_max, maxiter,
+                       deadline)
     return F, float(value)
