@@ -10,14 +10,14 @@ The argument
 ------------
 Write every follower's error dynamics (13) as the same subsystem driven by its
 neighbours: with ``y_i = C̃ρ_i``, a real centre ``c`` and
-``δ_i = Σ_j (D̆ - cI)_ij y_j``,
+``δ_i = Σ_j (D̆ - cI)_ij y_j``::
 
     ρ_i(k+1) = A_c ρ_i + F δ_i + B̂ω ω_i,   A_c = Â - (1 - c) F C̃,   e_i = C ρ_i.
 
 1. *Local LMI.*  If ``P ≻ 0`` and ``T ≻ 0`` (m_y x m_y) satisfy, for all
-   (ρ, δ, ω),
+   (ρ, δ, ω), with ``V = ρᵀPρ``::
 
-       V(ρ⁺) - V(ρ) + |e|² - γ²|ω|² + r² yᵀT y - δᵀT δ < 0,   V = ρᵀPρ,
+       V(ρ⁺) - V(ρ) + |e|² - γ²|ω|² + r² yᵀT y - δᵀT δ < 0,
 
    then every follower dissipates with the supply ``γ²|ω|² - |e|² +
    (δᵀTδ - r² yᵀTy)``.

@@ -8,7 +8,7 @@ stacked system (13) itself is measured:
   about 2 s at 100 followers and 30 s at 200 on this project's machine);
 * ``route="sparse"``: the sparse stacked matrix, one sparse LU per frequency;
   the peak of σ_max(T(e^{jω})) is searched on a grid refined around its local
-  maxima.  Every value is an evaluation at a real frequency, so the largest is
+  maxima (evaluation-based large-scale H∞ norms: [1]_, [2]_).  Every value is an evaluation at a real frequency, so the largest is
   a proven **lower** end; the **upper** end is the disk certificate of
   :mod:`hinf_tracking.directed.disk` (a proof, but conservative).  The result
   is "exact" only when the two meet within `rtol`; otherwise an honest bracket.
