@@ -122,8 +122,8 @@ def test_every_public_submodule_has_a_page(pages):
     assert orphans <= set(_autosummary_entries(index))
 
 
-GROUPS = ["Analyse", "Design", "Simulate", "Large graphs", "Robustness", "Studies",
-          "Exceptions"]
+GROUPS = ["Analyse", "Design", "Simulate", "Large graphs", "Directed graphs", "Robustness",
+          "Studies", "Exceptions"]
 
 
 def test_the_index_is_grouped_by_task(pages):
@@ -137,10 +137,12 @@ def test_the_index_is_grouped_by_task(pages):
     assert "simulation.agents" in toctrees["Simulate"] and "app.plots" in toctrees["Simulate"]
     assert "spectral.spectral_norm" in toctrees["Large graphs"]
     assert "robust.switching" in toctrees["Robustness"] and "app.study" in toctrees["Studies"]
+    assert "directed.norm" in toctrees["Directed graphs"]
     # a package-level name is summarised in the section of its task
     sections = dict(zip(headings, re.split(r"^.+\n-+$", index, flags=re.M)[1:]))
     for group, name in [("Analyse", "hinfnorm"), ("Design", "synthesize"),
                         ("Simulate", "simulate"), ("Large graphs", "network_norm"),
+                        ("Directed graphs", "directed_network_norm"),
                         ("Robustness", "link_failures"), ("Studies", "run_study"),
                         ("Exceptions", "InfeasibleError")]:
         assert any(e.rsplit(".", 1)[-1] == name
