@@ -59,7 +59,7 @@ from ..exceptions import CertificateError, ParameterError
 
 __all__ = ["SpectralDisk", "DiskCertificate", "spectral_disk", "candidate_disks",
            "disk_certificate", "certify_disk", "perron_theta", "depth_theta",
-           "DENSE_NORM_MAX", "PERRON_ALPHAS", "DEPTH_QS"]
+           "DENSE_NORM_MAX", "PERRON_ALPHAS", "DEPTH_QS", "MAX_COND"]
 
 #: largest number of followers for which the disk radius is a dense 2-norm
 DENSE_NORM_MAX = 1500
@@ -150,9 +150,9 @@ def _norm_bound(M):
         return float(np.linalg.norm(dense, 2)) * (1 + _PAD) + 1e-300, "dense 2-norm"
     A = abs(sp.csr_matrix(M))
     x = np.ones(n)
-    for _ in range(60):
+    for _ in range(60):            # any positive x gives a valid bound; iterate to tighten
         z = A.T @ (A @ x)
-        x = z / np.max(z)
+        x = np.maximum(z / np.max(z), 1e-12)
     z = A.T @ (A @ x)
     return float(np.sqrt(np.max(z / x))) * (1 + _PAD), "Collatz-Wielandt"
 
@@ -237,6 +237,8 @@ def spectral_disk(problem, theta=None, center=None, label="identity"):
     return SpectralDisk(c, r, theta, float(np.max(theta)), str(label), how)
 
 
+#: largest θ_max / θ_min of a candidate disk
+MAX_COND = 1e150
 #: Perron exponents and depth ratios of the default candidate disks
 PERRON_ALPHAS = (0.5, 1.0)
 DEPTH_QS = (0.99, 0.9, 0.6)
@@ -245,14 +247,25 @@ DEPTH_QS = (0.99, 0.9, 0.6)
 def candidate_disks(problem, perron_alphas=PERRON_ALPHAS, depth_qs=DEPTH_QS):
     """The disks a design or a certificate tries: Θ = I, Perron and depth scalings.
 
-    Disks that reach λ = 1 (where the mode is Â itself) are dropped: no local
-    LMI can hold there when Â is not Schur.
+    A scaling whose ``θ_max / θ_min`` would exceed :data:`MAX_COND` (a long
+    platoon with a small q) is skipped: its bound would be useless, and its
+    weights would underflow.  Disks that reach λ = 1 (where the mode is Â
+    itself) are dropped: no local LMI can hold there when Â is not Schur.
     """
     disks = [spectral_disk(problem)]
-    disks += [spectral_disk(problem, perron_theta(problem, a), label=f"perron^{a:g}")
-              for a in perron_alphas]
-    disks += [spectral_disk(problem, depth_theta(problem, q), label=f"depth q={q:g}")
-              for q in depth_qs]
+    for a in perron_alphas:
+        theta = perron_theta(problem, a)
+        if np.all(np.isfinite(theta)) and np.max(theta) <= MAX_COND:
+            disks.append(spectral_disk(problem, theta, label=f"perron^{a:g}"))
+    import scipy.sparse.csgraph as csgraph
+
+    depth = csgraph.shortest_path(sp.csr_matrix(problem.adjacency).T, indices=0,
+                                  unweighted=True)[1:]
+    span = float(np.max(depth) - np.min(depth))
+    for q in depth_qs:
+        if span * np.log(1.0 / q) <= np.log(MAX_COND):
+            disks.append(spectral_disk(problem, depth_theta(problem, q),
+                                       label=f"depth q={q:g}"))
     return [d for d in disks if d.center + d.radius < 1.0]
 
 
