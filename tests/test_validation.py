@@ -777,6 +777,8 @@ ROWS = [
     ("network_matrices F shape", lambda: switching.network_matrices(PROB, np.ones(2)),
      DimensionError, "F must have shape (3, 1), got (2, 1)"),
     # -- spectral_norm ---------------------------------------------------------------------
+    ("auto_routes family=None", lambda: spectral_norm.auto_routes(None), InputTypeError,
+     "family must be a hinf_tracking.ModeFamily, got NoneType"),
     ("network_norm rtol=0", lambda: spectral_norm.network_norm(FAM, rtol=0.0), ParameterError,
      "rtol must be > 0"),
     ("network_norm rtol str", lambda: spectral_norm.network_norm(FAM, rtol="x"),
@@ -860,7 +862,7 @@ def test_every_public_function_of_these_modules_has_a_row():
     names = " ".join(_ids(ROWS))
     #: result containers and exceptions: they take no user input to check
     results = ("LowerBound", "LinkFailures", "SwitchingCertificate", "NetworkNorm",
-               "InexactNormError")
+               "InexactNormError", "RouteCost")
     missing = []
     for mod in (modes, network, topology, plots, cli, spec, certificates, bounds, starts,
                 robustness, study, switching, spectral_norm):

@@ -134,7 +134,8 @@ class SparseBlock:
     def info(self):
         """The :class:`BlockInfo` of this block."""
         fill = self._ldl.nnz if self._ldl is not None else None
-        return BlockInfo(self.size, 1, self.route, self.reason, self.bw, self.env, fill)
+        flops = self._ldl.flops if self._ldl is not None else None
+        return BlockInfo(self.size, 1, self.route, self.reason, self.bw, self.env, fill, flops)
 
     # --- factorisations -------------------------------------------------
     @property

@@ -143,9 +143,13 @@ class IntervalSearch:
 
     After :meth:`run`, ``best`` (g at an eigenvalue, with ``best_lam`` and
     ``best_f``) and ``best_low`` (its validated lower bound) are what is
-    proven from below; ``heap``, ``settled``, ``within`` and the inexact
-    eigenvalues are what is left above it (:meth:`upper_end`).
+    proven from below; ``heap``, ``settled``, ``revisit``, ``within`` and the
+    inexact eigenvalues are what is left above it (:meth:`bounds`).
     """
+
+    #: look again at the intervals settled below a lower end that the windows
+    #: raised (:meth:`run`); False only to measure what that changes
+    revisit_settled = True
 
     def __init__(self, family, src, rtol):
         self.family, self.src, self.rtol = family, src, rtol
@@ -156,7 +160,9 @@ class IntervalSearch:
         self.gain_points = []          # sorted points whose variation gains are known
         self.excluded, self.windows, self.settled, self.within = [], [], [], []
         self.to_search, self.searched = [], []
+        self.revisit = []              # (a, b, sup, source): settled while the lower end was lower
         self.proven_complete = True
+        self.timed_out = False
         self.examined = 0
         self.cost = {"count": [0.0, 1], "sup": [0.0, 1]}   # [seconds, calls] of each test
         self.best_low = -np.inf
@@ -304,15 +310,16 @@ class IntervalSearch:
             if count == 0:
                 self.excluded.append((a, b))
                 return
-        if not self._settle(a, b, count, g_c, var, sup):
+        if not self._settle(a, b, count, g_c, var, sup, source):
             c = 0.5 * (a + b)
             key = -sup if np.isfinite(sup) else -np.inf
             heapq.heappush(self.heap, (key, a, c, source))
             heapq.heappush(self.heap, (key, c, b, source))
 
-    def _settle(self, a, b, count, g_c, var, sup):
+    def _settle(self, a, b, count, g_c, var, sup, source):
         """Whether [a, b] is done without a split: an interval that no count can
-        empty, a window, or (no counts) one that splitting cannot sharpen."""
+        empty, a window, or (no counts) one that splitting cannot sharpen
+        (kept in ``revisit`` with the point whose gains bound it)."""
         c = 0.5 * (a + b)
         family, best_low = self.family, self.best_low
         if count is None and not np.isfinite(g_c) and (
@@ -341,50 +348,81 @@ class IntervalSearch:
             # further (its width is at least g(c) - lower, which only an
             # eigenvalue found here can shrink): keep it in the bracket, after
             # looking for eigenvalues where g exceeds what is known
-            self.proven_complete = False
-            self.settled.append((a, b, sup))
+            self.revisit.append((a, b, sup, source))
             if sup > best_low * (1 + self.rtol):
                 self.to_search.append((a, b, sup, g_c))
             return True
         return False
 
     # -- the whole search ---------------------------------------------------------------
-    def run(self, max_intervals, bar):
-        """Examine intervals, most promising first, until none is open or the
-        budget is spent; then search the humps of g by Lanczos windows (no
-        counts: they can only raise the lower end; the settled sups stand)."""
+    def run(self, max_intervals, bar, deadline=None):
+        """Examine intervals, most promising first, until none is open, the
+        budget is spent or ``time.perf_counter()`` passes `deadline` (then
+        ``timed_out`` is True); then search the humps of g by Lanczos windows
+        (no counts: they can only raise the lower end).
+
+        When the windows raise the lower end, the intervals settled below it
+        (``revisit``: settled because splitting could not sharpen the bracket
+        *relative to the lower end then*) are examined again: some are now
+        excluded or within EXACT_RTOL of it, others must be split, and their
+        humps searched, until the lower end stops rising or
+        :data:`MATVEC_WINDOWS_MAX` windows have been searched.
+        """
+        self.timed_out = False
+        while True:
+            self._examine_open(max_intervals, bar, deadline)
+            if self.timed_out:
+                break
+            before = self.best_low
+            fresh = [w for w in _search_windows(self.to_search, self.best_low)
+                     if w not in self.searched][:MATVEC_WINDOWS_MAX - len(self.searched)]
+            self.to_search = []
+            for a, b in fresh:
+                self.searched.append((a, b))
+                vals, errs, _ = self.src.window(a, b, max_count=MATVEC_WINDOW_COUNT)
+                self.windows.append((a, b, int(vals.size), False))
+                self.improve(vals, errs, None)
+            if not (self.revisit_settled and self.best_low > before and self.revisit) \
+                    or self.examined >= max_intervals:
+                break
+            for a, b, sup, source in self.revisit:
+                heapq.heappush(self.heap, (-sup, a, b, source))
+            self.revisit = []
+        bar.close()
+
+    def _examine_open(self, max_intervals, bar, deadline):
+        """The branch and bound over the heap (see :meth:`run`)."""
         while self.heap and self.best < np.inf:       # best = inf: an unstable mode
             if self.examined >= max_intervals:
+                break
+            if deadline is not None and time.perf_counter() > deadline:
+                self.timed_out = True
                 break
             _, a, b, parent = heapq.heappop(self.heap)
             self.examined += 1
             bar.update()
             self.examine(a, b, parent)
-        bar.close()
-        self.searched = _search_windows(self.to_search, self.best_low)
-        for a, b in self.searched:
-            vals, errs, _ = self.src.window(a, b, max_count=MATVEC_WINDOW_COUNT)
-            self.windows.append((a, b, int(vals.size), False))
-            self.improve(vals, errs, None)
 
     def bounds(self):
         """``(exact, lower, upper)`` from what is proven.
 
-        What remains unproven: intervals left on the heap, settled intervals and
-        the eigenvalues known only to within an error; the latter make the value
-        a bracket unless that error moves g by at most EXACT_RTOL (validated
-        variation bound).
+        What remains unproven: intervals left on the heap (each bounded by
+        its parent's validated sup, which holds on the child), settled
+        intervals and the eigenvalues known only to within an error; the
+        latter make the value a bracket unless that error moves g by at most
+        EXACT_RTOL (validated variation bound).
         """
         best = self.best
         highs = self.settle_highs() + [np.inf] * len(self.unproven_inf)
         resolved = not highs or max(highs) <= best * (1 + EXACT_RTOL)
-        exact = best == np.inf or (self.proven_complete and not self.heap and resolved)
+        exact = best == np.inf or (self.proven_complete and not self.heap and not self.revisit
+                                   and resolved)
         if exact:
             return True, best, best
-        family = self.family
-        leftover = [family.g(0.5 * (a + b)) + family.variation_bound(0.5 * (a + b),
-                                                                      0.5 * (b - a))
-                    for _, a, b, _ in self.heap]
+        # an interval left open holds its parent's validated sup (its heap
+        # key; inf for the unexamined enclosure): no gains are recomputed
+        # when the budget or the deadline is spent
+        leftover = [-key for key, _, _, _ in self.heap]
         upper = max([best] + highs + [s_ for _, _, s_ in self.settled + self.within]
-                    + leftover)
+                    + [s_ for _, _, s_, _ in self.revisit] + leftover)
         return False, self.best_low, upper

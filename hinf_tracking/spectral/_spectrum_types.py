@@ -116,6 +116,9 @@ class BlockInfo:
     fill : int or None
         Entries of the LDLᵀ factor L in the fill-reducing order (blocks whose
         symbolic analysis was done).
+    flops : float or None
+        ``Σ_k c_k²`` (c_k: column counts of L), the work of one numeric
+        factorisation, from the same symbolic analysis.
     """
 
     size: int
@@ -125,3 +128,4 @@ class BlockInfo:
     bandwidth: object = None
     envelope: object = None
     fill: object = None
+    flops: object = None

@@ -46,6 +46,28 @@ Ritz value, less the validated variation over its residual bound), and
 still hold eigenvalues.  Windows are refined until the relative width is at
 most ``rtol`` (or the budget is spent); the width is always stated, and a
 bracket is never reported as a single number.
+
+Which route (``spectrum="auto"``)
+---------------------------------
+Small graphs (at most :data:`KNOWN_DENSE_MAX` followers, dense input, or only
+small components) take every eigenvalue.  On other sparse graphs the route is
+the one of least *predicted* cost for this gain (private module ``_routes``):
+a pilot evaluates g at a few points between estimates of λ_min and λ_max,
+which tells an end peak from an interior one and gives the time of one
+norm; the dense route (every eigenvalue of each component from LAPACK, with
+a constant measured once per process, plus every mode), admissible only
+when D̆ fits in memory, is weighed against the oracle's route (factorisation
+flops from the symbolic analysis; matrix-vector products, which cannot be
+exact for an interior peak).  A sparse route chosen while the dense one fits
+runs until a deadline (a share of the dense prediction) and the dense route
+follows when it overran it or ended with a bracket: the call is never much
+more than twice the dense route's time.  ``NetworkNorm.routes`` gives each
+route's predicted and actual seconds.
+
+Windows without counts can raise the lower end after intervals were settled
+against a lower one; those intervals are examined again (some are then
+excluded, others split), and the intervals left open when the budget is spent
+are bounded by their parents' validated sups, without new norms.
 """
 
 import dataclasses
@@ -55,6 +77,7 @@ import numpy as np
 
 from ._interval_search import (BRACKET_SHARE, EXACT_RTOL, INF_SETTLE, INHERIT_DD,
                                MATVEC_WINDOW_COUNT, MATVEC_WINDOWS_MAX, IntervalSearch)
+from ._routes import RouteCost, plan_routes
 from ._spectrum_sources import spectrum_source
 from .._progress import progress_bar
 from .._validation import (as_positive_float, as_positive_int, as_progress)
@@ -62,7 +85,7 @@ from ..core.problem import as_problem, require_undirected
 from ..analysis.brackets import NormBracket
 from ..exceptions import InexactNormError, InputTypeError, ParameterError
 
-__all__ = ["network_norm", "NetworkNorm", "spectrum_route",
+__all__ = ["network_norm", "NetworkNorm", "RouteCost", "spectrum_route", "auto_routes",
            "KNOWN_BANDED_MAX", "KNOWN_DENSE_MAX",
            # the search's tolerances (defined and described in _interval_search)
            "EXACT_RTOL", "BRACKET_SHARE", "INF_SETTLE", "INHERIT_DD", "MATVEC_WINDOW_COUNT",
@@ -92,8 +115,19 @@ class NetworkNorm(NormBracket):
     eigenvalues_used : ndarray
         The eigenvalues at which g was evaluated.
     norm_evaluations : int
-        Mode norms computed (AB13DD calls for g and the variation bounds).
+        Mode norms computed (AB13DD calls for g and the variation bounds),
+        over every route run.
     seconds : float
+        The whole call (prediction and every route run).
+    route : str
+        The route whose result this is: ``"dense"`` (every eigenvalue known),
+        ``"banded"``, ``"factor"`` or ``"matvec"`` (the spectrum oracle).
+    routes : tuple of RouteCost
+        Every route considered, with its predicted and actual seconds
+        (``spectrum="auto"`` on large sparse graphs predicts them; a route
+        given by the caller has ``predicted`` nan).
+    prediction_seconds : float
+        Time spent predicting the routes' costs (0 when nothing was predicted).
     """
 
     kind: str
@@ -107,6 +141,9 @@ class NetworkNorm(NormBracket):
     eigenvalues_used: np.ndarray
     norm_evaluations: int
     seconds: float
+    route: str = ""
+    routes: tuple = ()
+    prediction_seconds: float = 0.0
 
     @property
     def exact(self):
@@ -134,7 +171,13 @@ class NetworkNorm(NormBracket):
         return (f"{head}, at lambda={self.lam:.12g}, {len(self.eigenvalues_used)} "
                 f"eigenvalues used, {len(self.excluded)} intervals excluded, "
                 f"{len(self.windows)} windows, {self.norm_evaluations} norms, "
-                f"{self.seconds:.3g} s)")
+                f"{self.seconds:.3g} s{self._route_text()})")
+
+    def _route_text(self):
+        if not self.route:
+            return ""
+        tried = "; ".join(str(r) for r in self.routes)
+        return f", {self.route} route" + (f" [{tried}]" if len(self.routes) > 1 else "")
 
 
 #: graphs up to this many followers take every eigenvalue (dense LAPACK)
@@ -145,13 +188,16 @@ KNOWN_BANDED_MAX = 20000
 
 
 def spectrum_route(problem):
-    """The spectrum the network norm walks through: None (every eigenvalue,
-    exact and fast) or the problem's :class:`~hinf_tracking.spectral.spectrum.BreveSpectrum`.
+    """The spectrum a large graph is walked through by size alone: None (every
+    eigenvalue, exact and fast) or the problem's
+    :class:`~hinf_tracking.spectral.spectrum.BreveSpectrum`.
 
     Dense input, graphs whose components are all small, and banded graphs of
     moderate size take every eigenvalue; other large sparse graphs use the
     oracle (inertia counts where a factorisation is affordable, matrix-vector
-    products otherwise).
+    products otherwise).  This is what callers use to tell a large graph
+    from a small one; :func:`network_norm` with ``spectrum="auto"`` chooses
+    its route by predicted cost for the gain at hand (:func:`auto_routes`).
     """
     problem = as_problem(problem)
     if not problem.is_sparse or problem.n_followers <= KNOWN_DENSE_MAX:
@@ -161,6 +207,33 @@ def spectrum_route(problem):
                                  and problem.n_followers <= KNOWN_BANDED_MAX):
         return None
     return spec
+
+
+def auto_routes(family):
+    """The route plan of ``network_norm(family, "auto")``: None (every
+    eigenvalue, no choice to make) or the ``RoutePlan`` of the private ``_routes``.
+
+    Dense input, graphs of at most :data:`KNOWN_DENSE_MAX` followers and
+    graphs whose components are all small take every eigenvalue (the dense
+    route costs at most about a second there).  Other sparse graphs get a
+    predicted cost per route for this gain (``_routes``): the dense route
+    (when D̆'s components fit in memory), and the oracle's route.
+
+    Raises
+    ------
+    InputTypeError
+        `family` is not a ModeFamily.
+    """
+    from ..analysis.family import ModeFamily
+
+    if not isinstance(family, ModeFamily):
+        raise InputTypeError("family must be a hinf_tracking.ModeFamily, got "
+                             f"{type(family).__name__}")
+    problem = family.problem
+    if not problem.is_sparse or problem.n_followers <= KNOWN_DENSE_MAX \
+            or problem.spectrum.route == "dense":
+        return None
+    return plan_routes(family)
 
 
 def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, progress=None):
@@ -173,7 +246,10 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     spectrum : "auto", BreveSpectrum or None, optional
         The spectrum oracle for a large sparse D̆.  None: use every eigenvalue
         of ``problem.eigenvalues`` (the dense route; exact, and the exclusion
-        only saves norm evaluations).  "auto": :func:`spectrum_route`.
+        only saves norm evaluations).  "auto": the route of least predicted
+        cost for this gain (:func:`auto_routes`; the dense route follows a
+        sparse one that overran its deadline or did not end exact, when D̆
+        fits in memory).
     rtol : float, optional
         Largest relative width of a bracket (matvec route only).
     max_intervals : int, optional
@@ -185,6 +261,8 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     Returns
     -------
     NetworkNorm
+        ``route`` and ``routes`` say which route gave it, and each route's
+        predicted and actual seconds.
 
     Raises
     ------
@@ -204,8 +282,8 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     >>> prob = ht.paper_example()
     >>> fam = ht.ModeFamily(prob, ht.PAPER_PRINTED["F"])
     >>> res = network_norm(fam)
-    >>> res.kind, bool(abs(res.value - fam.network_norm()[0]) < 1e-12)
-    ('exact', True)
+    >>> res.kind, bool(abs(res.value - fam.network_norm()[0]) < 1e-12), res.route
+    ('exact', True, 'dense')
     """
     from ..analysis.family import ModeFamily
     from .spectrum import BreveSpectrum
@@ -222,28 +300,74 @@ def network_norm(family, spectrum="auto", *, rtol=1e-6, max_intervals=20000, pro
     progress = as_progress(progress)
     t0 = time.perf_counter()
     evals0 = family.evaluations
+    plan = None
     if isinstance(spectrum, str):
         if spectrum != "auto":
             raise ParameterError(f"spectrum must be 'auto', None or a BreveSpectrum, got "
                                  f"{spectrum!r}")
-        spectrum = spectrum_route(family.problem)
+        plan = auto_routes(family)
+        spectrum = None
+    if plan is None:
+        search, seconds = _run_route(family, spectrum, rtol, max_intervals, progress, None)
+        costs = [RouteCost(search.src.route, float("nan"), seconds)]
+        notes, predicted_s = "", 0.0
+    else:
+        search, costs, notes = _run_plan(family, plan, rtol, max_intervals, progress)
+        predicted_s = plan.seconds
+    exact, lower, upper = search.bounds()
+    result = NetworkNorm(
+        kind="exact" if exact else "bracket", lower=lower, upper=upper,
+        fpeak=search.best_f, lam=search.best_lam, method=_method(search) + notes,
+        excluded=tuple(search.excluded), windows=tuple(search.windows),
+        eigenvalues_used=np.array(sorted(search.used)),
+        norm_evaluations=family.evaluations - evals0, seconds=time.perf_counter() - t0,
+        route=search.src.route, routes=tuple(costs), prediction_seconds=predicted_s)
+    if not exact and result.relative_width > rtol:
+        result = dataclasses.replace(
+            result, method=result.method + _why_inexact(search, max_intervals, upper))
+    return result
+
+
+def _run_route(family, spectrum, rtol, max_intervals, progress, deadline):
+    """``(search, seconds)``: the interval search over `spectrum` (None: every eigenvalue)."""
+    t0 = time.perf_counter()
     src = spectrum_source(family.problem, spectrum)
     search = IntervalSearch(family, src, rtol)
     # None: a bar on the matvec route only (the factor route is quick), on a terminal
     bar = progress_bar(False if progress is None and src.route != "matvec" else progress,
                        desc="network norm: intervals", unit="interval")
-    search.run(max_intervals, bar)
-    exact, lower, upper = search.bounds()
-    result = NetworkNorm(
-        kind="exact" if exact else "bracket", lower=lower, upper=upper,
-        fpeak=search.best_f, lam=search.best_lam, method=_method(search),
-        excluded=tuple(search.excluded), windows=tuple(search.windows),
-        eigenvalues_used=np.array(sorted(search.used)),
-        norm_evaluations=family.evaluations - evals0, seconds=time.perf_counter() - t0)
-    if not exact and result.relative_width > rtol:
-        result = dataclasses.replace(
-            result, method=result.method + _why_inexact(search, max_intervals, upper))
-    return result
+    search.run(max_intervals, bar, deadline=deadline)
+    return search, time.perf_counter() - t0
+
+
+def _run_plan(family, plan, rtol, max_intervals, progress):
+    """``(search, costs, notes)``: the plan's routes in order until one ends exact.
+
+    The first route runs until ``plan.deadline`` seconds when a fallback
+    follows; the last one run gives the result.
+    """
+    costs = dict(plan.costs)
+    notes = (f"; route by predicted cost ({'interior' if plan.interior else 'end'} "
+             f"peak of g in the pilot)" if plan.interior is not None else "")
+    search = None
+    for k, route in enumerate(plan.order):
+        last = k == len(plan.order) - 1
+        deadline = None if last or plan.deadline is None \
+            else time.perf_counter() + plan.deadline
+        spectrum = None if route == "dense" else family.problem.spectrum
+        search, seconds = _run_route(family, spectrum, rtol, max_intervals, progress, deadline)
+        costs[route] = dataclasses.replace(costs[route], actual=seconds)
+        if last:
+            break
+        if search.timed_out:
+            notes += (f"; the {route} route stopped at its deadline of "
+                      f"{plan.deadline:.3g} s, then the {plan.order[k + 1]} route")
+        elif search.bounds()[0]:
+            break
+        else:
+            notes += (f"; the {route} route ended with a bracket, then the "
+                      f"{plan.order[k + 1]} route")
+    return search, list(costs.values()), notes
 
 
 def _method(search):

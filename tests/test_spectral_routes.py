@@ -1,0 +1,249 @@
+"""The network norm's route is chosen by predicted cost, and every route is exact.
+
+Interior peaks of g(λ) = ‖Â − (1−λ)FC̃‖∞ are the hard case for the sparse
+routes (issue 19): a gain whose g has a hump strictly inside the spectrum, on
+a randomly numbered 2-D mesh with a closed-form spectrum, and on random graphs
+against the dense reference (every eigenvalue from LAPACK, every distinct
+mode: ``ModeFamily.worst_mode``).
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import hinf_tracking as ht
+from hinf_tracking.analysis.family import unique_eigenvalues
+from hinf_tracking.core.graphs import erdos_renyi_adjacency, random_geometric_adjacency
+from hinf_tracking.spectral import spectral_norm
+from hinf_tracking.spectral._routes import RouteCost, RoutePlan, machine_constants
+from hinf_tracking.spectral.spectral_norm import network_norm
+
+# A stable 4th-order leader (m0 = 2, spectral radius 0.88) and a gain whose
+# g(1 - t) has one hump at t ≈ 0.48 on t in [0, 1] (found by a random search):
+# ends 10.5 and 12.6, peak 19.3.  With F scaled by 1 / (1 - λmin) the
+# spectrum [λmin, λmax] maps onto t in [(1 - λmax) / (1 - λmin), 1].
+A_HUMP = np.array([[0.695, -0.195, -0.125, -1.936], [0.23, 0.272, 0.876, -0.242],
+                   [0.047, -0.35, -0.584, -0.354], [-0.171, 0.673, 0.001, -0.392]])
+F_HUMP = np.array([[0.218, -0.676], [1.143, -1.888], [-0.214, 0.665], [-1.338, 0.361]])
+
+
+def hump_problem(adj, lam_min=None):
+    prob = ht.TrackingProblem(A_HUMP, 2, 0.5 * np.eye(2), np.eye(2), adj, np.eye(2),
+                              np.eye(4), h=0.2)
+    lo = prob.lambda_extremes[0] if lam_min is None else lam_min
+    return prob, F_HUMP / (1.0 - lo)
+
+
+def mesh(rows, cols, seed):
+    """A rows x cols mesh, followers randomly numbered, pinned along two sides
+    (first row and first column, weight 1 each: the corner gets 2), and its
+    eigenvalues of D̆ in closed form.
+
+    ``M = L + diag(c) = M_r ⊗ I + I ⊗ M_c`` with ``M_n`` the path Laplacian
+    plus one at an end (diagonal 2, ..., 2, 1), whose eigenvalues are
+    ``2 - 2 cos((2k - 1) π / (2n + 1))``; every node has degree 4 with its
+    pins, so ``κ = 4 + h`` and ``λ = 1 - (μ_i + ν_j) / κ``.
+    """
+    n = rows * cols
+    perm = np.random.default_rng(seed).permutation(n)
+    idx = perm.reshape(rows, cols)
+    src = np.concatenate([idx[:, :-1].ravel(), idx[:-1, :].ravel()])
+    dst = np.concatenate([idx[:, 1:].ravel(), idx[1:, :].ravel()])
+    pins = np.zeros((rows, cols))
+    pins[0, :] += 1.0
+    pins[:, 0] += 1.0
+    pinned = pins.ravel() > 0
+    i = np.concatenate([src, dst, idx.ravel()[pinned]]) + 1
+    j = np.concatenate([dst, src, np.full(int(pinned.sum()), -1)]) + 1
+    w = np.concatenate([np.ones(2 * src.size), pins.ravel()[pinned]])
+    adj = sp.csr_matrix((w, (i, j)), shape=(n + 1, n + 1))
+
+    def path(m):
+        k = np.arange(1, m + 1)
+        return 2.0 - 2.0 * np.cos((2 * k - 1) * np.pi / (2 * m + 1))
+
+    mu = (path(rows)[:, None] + path(cols)[None, :]).ravel()
+    return adj, np.sort(1.0 - mu / 4.2)
+
+
+def closed_form_norm(fam, eigenvalues):
+    unique, _ = unique_eigenvalues(eigenvalues)
+    norms = fam.curve(unique)[0]
+    k = int(np.argmax(norms))
+    return float(norms[k]), float(unique[k])
+
+
+def test_mesh_interior_peak_is_exact_against_the_closed_form():
+    adj, ev = mesh(60, 62, seed=1)
+    prob, F = hump_problem(adj, lam_min=ev[0])
+    assert prob.n_followers > spectral_norm.KNOWN_DENSE_MAX       # a route is chosen
+    fam = ht.ModeFamily(prob, F)
+    ref, lam = closed_form_norm(ht.ModeFamily(prob, F), ev)
+    assert ev[0] + 0.1 < lam < ev[-1] - 0.1                      # strictly interior
+    assert ref > 1.2 * max(fam.g(ev[0]), fam.g(ev[-1]))
+    res = network_norm(fam)
+    assert res.exact and res.value == pytest.approx(ref, rel=1e-9)
+    assert res.lam == pytest.approx(lam, abs=1e-9)
+    assert res.route in ("dense", "banded", "factor")
+    assert {r.route for r in res.routes} >= {"dense", prob.spectrum.route}
+    chosen = next(r for r in res.routes if r.route == res.route)
+    assert np.isfinite(chosen.predicted) and chosen.actual > 0
+    assert "predicted cost (interior peak" in res.method
+
+
+@pytest.fixture(scope="module")
+def rgg():
+    """A random geometric graph (factor route) with the interior-peak gain."""
+    return hump_problem(random_geometric_adjacency(3050, 6.0, 0.01, seed=2))
+
+
+def test_random_geometric_graph_agrees_with_dense(rgg):
+    prob, F = rgg
+    lam, ref, _ = ht.ModeFamily(prob, F).worst_mode()
+    ev = prob.eigenvalues
+    assert ev[0] < lam < ev[-1]
+    res = network_norm(ht.ModeFamily(prob, F))
+    assert res.exact and res.value == pytest.approx(ref, rel=1e-9)
+    assert res.lam == pytest.approx(lam, abs=1e-12)
+    assert len(res.routes) == 2 and res.prediction_seconds > 0
+
+
+def test_small_expander_with_an_interior_peak_takes_the_dense_route():
+    # mean degree 10: the factor would exceed flop_budget, so the oracle is on
+    # the matvec route, which cannot be exact for an interior hump; the
+    # prediction sends it to the dense route instead of a bracket
+    prob, F = hump_problem(erdos_renyi_adjacency(3050, 10.0, 0.01, seed=3))
+    assert prob.spectrum.route == "matvec"
+    res = network_norm(ht.ModeFamily(prob, F))
+    costs = {r.route: r for r in res.routes}
+    assert res.route == "dense" and res.exact
+    assert costs["matvec"].predicted == math.inf and math.isnan(costs["matvec"].actual)
+    assert np.isfinite(costs["dense"].predicted) and costs["dense"].actual > 0
+    lam, ref, _ = ht.ModeFamily(prob, F).worst_mode()
+    ev = prob.eigenvalues
+    assert ev[0] < lam < ev[-1]
+    assert res.value == pytest.approx(ref, rel=1e-9)
+    assert "dense route" in repr(res) and "matvec: predicted inf" in repr(res)
+
+
+def test_end_peak_on_an_expander_keeps_the_sparse_route():
+    prob = ht.TrackingProblem(ht.PAPER_LEADER_A, 1, [[0.5]], [[1.5]],
+                              erdos_renyi_adjacency(3050, 10.0, 0.01, seed=3), [[1.0]],
+                              0.15 * np.eye(3), h=0.2)
+    res = network_norm(ht.ModeFamily(prob, ht.PAPER_PRINTED["F"]))
+    costs = {r.route: r for r in res.routes}
+    assert res.route == "matvec" and res.exact
+    assert costs["matvec"].predicted < costs["dense"].predicted
+    assert math.isnan(costs["dense"].actual)                    # not run
+
+
+def test_a_sparse_route_past_its_deadline_gives_way_to_dense(rgg):
+    prob, F = rgg
+    spec = prob.spectrum
+    plan = RoutePlan((spec.route, "dense"),
+                     {spec.route: RouteCost(spec.route, 1.0), "dense": RouteCost("dense", 2.0)},
+                     deadline=0.0, interior=True, seconds=0.0)
+    fam = ht.ModeFamily(prob, F)
+    search, costs, notes = spectral_norm._run_plan(fam, plan, 1e-6, 20000, False)
+    assert search.src.route == "dense" and search.bounds()[0]
+    assert "stopped at its deadline" in notes
+    assert all(c.actual >= 0 for c in costs)
+
+
+def test_explicit_spectra_and_small_graphs_record_one_route():
+    prob = ht.paper_example()
+    res = network_norm(ht.ModeFamily(prob, ht.PAPER_PRINTED["F"]))
+    assert res.route == "dense" and len(res.routes) == 1
+    assert math.isnan(res.routes[0].predicted) and res.prediction_seconds == 0.0
+    # a report built by older callers keeps its defaults
+    fields = {f.name: f.default for f in dataclasses.fields(res)}
+    assert fields["route"] == "" and fields["routes"] == ()
+
+
+def test_the_machine_constants_are_measured_once():
+    first = machine_constants(factor=True)
+    assert all(v > 0 for v in first.values())
+    assert machine_constants(factor=True) == first
+
+
+# -- the interval search: what was settled is looked at again; no norms at the end --
+
+class _Known:
+    """A spectrum source without counts (as the matvec route) whose windows
+    return given eigenvalues exactly."""
+
+    route, can_count = "matvec", False
+
+    def __init__(self, ev):
+        self.ev = np.sort(np.asarray(ev, float))
+
+    def enclosure(self):
+        lo, hi = float(self.ev[0]), float(self.ev[-1])
+        return lo, hi, lo, hi, 0.0, 0.0
+
+    def count(self, a, b):
+        return None
+
+    def window(self, a, b, max_count=None):
+        vals = self.ev[(self.ev >= a) & (self.ev <= b)]
+        return vals, np.zeros(vals.size), False
+
+
+class _NoBar:
+    def update(self):
+        pass
+
+    def close(self):
+        pass
+
+
+def _small_hump_family():
+    prob = ht.TrackingProblem(A_HUMP, 2, 0.5 * np.eye(2), np.eye(2), ht.paper_example().adjacency,
+                              np.eye(2), np.eye(4), h=0.2)
+    return ht.ModeFamily(prob, F_HUMP)            # g(λ) on [0, 1]: hump at λ ≈ 0.52
+
+
+@pytest.mark.parametrize("revisit", [False, True])
+def test_intervals_settled_below_a_raised_lower_end_are_revisited(revisit, monkeypatch):
+    # an interval settled while the lower end was g at the ends (12.6: its sup
+    # was within BRACKET_SHARE of that gap) keeps the bracket's upper end at its
+    # sup unless it is examined again once a window has found the eigenvalue at
+    # the top of the hump (19.3): then it is split and both halves are excluded
+    from hinf_tracking.spectral._interval_search import IntervalSearch
+
+    monkeypatch.setattr(IntervalSearch, "revisit_settled", revisit)
+    fam = _small_hump_family()
+    top = 0.524
+    search = IntervalSearch(fam, _Known([0.0, top, 1.0]), 1e-6)
+    old_low = search.best_low
+    a, b = 0.647, 0.653
+    sup = fam.g(0.65) + fam.variation_bound(0.65, 0.003)
+    assert old_low < fam.g(top) < sup < 1.01 * fam.g(top)    # settled then, split now
+    search.heap = []
+    search.revisit = [(a, b, sup, 0.65)]
+    search.to_search = [(0.50, 0.54, fam.g(0.52) + 1.0, fam.g(0.52))]
+    search.run(100, _NoBar())
+    exact, lower, upper = search.bounds()
+    assert lower == pytest.approx(fam.g(top), rel=1e-12) and lower > old_low
+    if revisit:
+        assert exact and upper == lower and search.revisit == []
+        assert (a, 0.65) in search.excluded and (0.65, b) in search.excluded
+    else:
+        assert not exact and upper == sup
+
+
+def test_an_interval_budget_spent_costs_no_norm_at_the_end():
+    from hinf_tracking.spectral._interval_search import IntervalSearch
+
+    fam = _small_hump_family()
+    search = IntervalSearch(fam, _Known(np.linspace(0.0, 1.0, 50)), 1e-6)
+    search.run(40, _NoBar())
+    assert search.heap                              # the budget was spent
+    before = fam.evaluations
+    exact, lower, upper = search.bounds()
+    assert fam.evaluations == before                # the open intervals' sups were known
+    assert not exact and lower <= fam.g(0.52) <= upper
+    assert upper >= max(-key for key, *_ in search.heap)
