@@ -143,6 +143,32 @@ def test_disk_radius_is_an_upper_bound_of_the_scaled_norm(directed_problem, thet
     assert np.all(np.abs(ev - disk.center) <= disk.radius * (1 + 1e-9))
 
 
+def test_half_plane_bound_and_m_matrix_scaling_hold(directed_problem):
+    from hinf_tracking.directed import mmatrix_theta
+
+    theta = mmatrix_theta(directed_problem)
+    D = directed_problem.D_breve.toarray()
+    H = directed_problem.kappa * (np.eye(D.shape[0]) - D)
+    Th = np.diag(theta)
+    assert np.all(theta > 0) and np.linalg.eigvalsh(Th @ H + H.T @ Th)[0] > 0
+    disk = spectral_disk(directed_problem, theta)
+    scaled = disk.theta                          # normalised like the disk's
+    lhs = np.diag(scaled) @ D + D.T @ np.diag(scaled)
+    assert np.all(np.linalg.eigvalsh(2 * disk.half_plane * np.diag(scaled) - lhs) >= -1e-12)
+    assert np.all(np.linalg.eigvals(D).real <= disk.half_plane + 1e-12)
+    assert disk.half_plane < 1
+
+
+def test_a_directed_ring_gets_a_certified_design_through_the_half_plane():
+    prob = _directed(directed_ring_adjacency(10))
+    d = ht.synthesize(prob, method="disk")
+    cert = d.certificate
+    assert cert.S is not None and cert.S.item() > 0       # the half-plane term is used
+    assert cert.gamma >= _direct_reference(prob, cert.F)
+    with pytest.raises(CertificateError):
+        certify_disk(prob, cert.F, cert.disk, cert.P, cert.T, -cert.S)
+
+
 def test_disk_design_is_certified_and_the_certificate_is_rejected_when_perturbed():
     prob = _directed(platoon_adjacency(8))
     d = ht.synthesize(prob, method="disk")

@@ -29,7 +29,8 @@ from .._validation import as_flag, as_positive_float, as_radius
 from ..core.problem import as_problem
 from ..exceptions import CertificateError, InfeasibleError
 from ..lti.stability import is_detectable
-from .disk import candidate_disks, certify_disk, disk_certificate
+from .disk import (candidate_disks, certify_disk, disk_certificate, local_q, local_variables,
+                   solve_local)
 from .links import link_norms
 from .norm import MAX_DIRECT_STATES, directed_network_norm
 from .stability import directed_stability
@@ -110,39 +111,25 @@ class DirectedDesign:
 
 
 def _synthesis_sdp(problem, disk, p_max, solver):
-    """(P, V, T) of the disk synthesis LMI with γ² minimised, or None."""
+    """(P, V, T, S) of the disk synthesis LMI with γ² minimised, or None."""
     import picos as pc
 
-    from ..synthesis.solvers import deadline, margin, solve
-
-    from .disk import SDP_OPTIONS, SDP_TIME_LIMIT
+    from ..synthesis.solvers import margin
 
     n, my, mw = problem.order, problem.m_y, problem.m_w
     P = pc.SymmetricVariable("P", n)
     V = pc.RealVariable("V", (n, my))
-    T = pc.SymmetricVariable("T", my)
-    g = pc.RealVariable("g")
-    Ct = pc.Constant(problem.C_tilde)
-    PAc = P * pc.Constant(problem.leader_A) - (1.0 - disk.center) * V * Ct
-    Z = pc.Constant
-    q11 = P - Z(problem.C.T @ problem.C) - disk.radius**2 * (Ct.T * T * Ct)
-    M = pc.block([[P, PAc, V, P * Z(problem.B_hat_w)],
-                  [PAc.T, q11, Z(np.zeros((n, my))), Z(np.zeros((n, mw)))],
-                  [V.T, Z(np.zeros((my, n))), T, Z(np.zeros((my, mw)))],
-                  [Z(problem.B_hat_w.T) * P, Z(np.zeros((mw, n))), Z(np.zeros((mw, my))),
-                   g * Z(np.eye(mw))]])
+    T, S, g = local_variables(problem, disk)
+    K = pc.Constant
+    PAc = P * K(problem.leader_A) - (1.0 - disk.center) * V * K(problem.C_tilde)
+    PG = pc.block([[PAc, V, P * K(problem.B_hat_w)]])
+    Q = local_q(problem, disk, P, T, S, g)
     pp = pc.Problem()
-    delta = margin(p_max)
-    pp.add_constraint(M >> delta * np.eye(2 * n + my + mw))
-    pp.add_constraint(P << p_max * np.eye(n))
-    pp.add_constraint(T >> delta * np.eye(my))
-    pp.set_objective("min", g)
-    with deadline(SDP_TIME_LIMIT):
-        rec = solve(pp, solver, dict(SDP_OPTIONS))
-    if not rec.ok or P.value is None:
+    pp.add_constraint(pc.block([[P, PG], [PG.T, Q]]) >> margin(p_max) * np.eye(2 * n + my + mw))
+    if not solve_local(pp, P, T, S, g, p_max, solver):
         return None
-    vals = [np.atleast_2d(np.array(x.value, dtype=float)) for x in (P, V, T)]
-    return vals
+    return [None if x is None else np.atleast_2d(np.array(x.value, dtype=float))
+            for x in (P, V, T, S)]
 
 
 def _one_disk(problem, disk, p_max, solver):
@@ -150,10 +137,10 @@ def _one_disk(problem, disk, p_max, solver):
     sol = _synthesis_sdp(problem, disk, p_max, solver)
     if sol is None:
         return None
-    P, V, T = sol
+    P, V, T, S = sol
     try:
         F = np.linalg.solve(0.5 * (P + P.T), V)
-        return certify_disk(problem, F, disk, P, T)
+        return certify_disk(problem, F, disk, P, T, S)
     except (np.linalg.LinAlgError, CertificateError):
         return None
 

@@ -29,6 +29,14 @@ neighbours: with ``y_i = C̃ρ_i``, a real centre ``c`` and
 3. Summing θ_i times (1): ``Σ θ_i V_i`` is a strict Lyapunov function of the
    network (so it is stable) and ``Σ θ_i |e_i|² <= γ² Σ θ_i |ω_i|²`` summed over
    time, so ``‖T_ωe‖∞ <= γ √(θ_max / θ_min)``.
+4. *A half-plane too.*  If also ``ΘD̆ + D̆ᵀΘ ⪯ 2hΘ`` with h < 1 (every λ_i then
+   has Re λ <= h), then ``Σ_i θ_i (2 y_iᵀS v_i - 2h y_iᵀS y_i) <= 0`` for every
+   ``S ⪰ 0``, ``v_i = δ_i + c y_i``, and (1) may add the supply
+   ``2yᵀSδ - 2(h - c) yᵀSy``: the subsystem need only tolerate the disk cut by
+   the half-plane, which is what lets a directed ring be certified (its disk
+   alone touches λ = 1).  For a pinned digraph with a spanning tree the
+   M-matrix scaling ``Θ = diag(p/q)``, ``Hq = 1``, ``Hᵀp = 1``, ``H = κ(I - D̆)``,
+   gives ``ΘH + HᵀΘ ≻ 0``, i.e. h < 1 (:func:`mmatrix_theta`).
 
 With Θ = I the bound does not grow with N: on a platoon with equal weights the
 disk is exact (``c`` the diagonal of D̆, ``r`` the link weight over κ) and (1)
@@ -59,6 +67,7 @@ from ..exceptions import CertificateError, ParameterError
 
 __all__ = ["SpectralDisk", "DiskCertificate", "spectral_disk", "candidate_disks",
            "disk_certificate", "certify_disk", "perron_theta", "depth_theta",
+           "mmatrix_theta", "uses_half_plane", "local_q", "local_variables", "solve_local",
            "DENSE_NORM_MAX", "PERRON_ALPHAS", "DEPTH_QS", "MAX_COND"]
 
 #: largest number of followers for which the disk radius is a dense 2-norm
@@ -86,6 +95,9 @@ class SpectralDisk:
         How Θ was chosen ("identity", "perron^α", "depth q=...").
     how : str
         How the radius was bounded ("dense 2-norm" or "Collatz-Wielandt").
+    half_plane : float
+        A proven h with ``ΘD̆ + D̆ᵀΘ ⪯ 2hΘ`` (every λ_i has Re λ <= h); the local
+        LMI uses it when h < 1 (inf: not used).
     """
 
     center: float
@@ -94,6 +106,7 @@ class SpectralDisk:
     cond: float
     label: str
     how: str
+    half_plane: float = float("inf")
 
 
 @dataclass(frozen=True)
@@ -112,6 +125,8 @@ class DiskCertificate:
     margin : float
         Largest eigenvalue of the local LMI at ``gamma_local``, over ``max(1, ‖P‖)``
         (negative: certified).
+    S : ndarray
+        The half-plane multiplier (zero when the disk's half-plane is not used).
     """
 
     gamma: float
@@ -121,6 +136,7 @@ class DiskCertificate:
     T: np.ndarray
     F: np.ndarray
     margin: float
+    S: np.ndarray = None
 
 
 def _dense(D):
@@ -155,6 +171,34 @@ def _norm_bound(M):
         x = np.maximum(z / np.max(z), 1e-12)
     z = A.T @ (A @ x)
     return float(np.sqrt(np.max(z / x))) * (1 + _PAD), "Collatz-Wielandt"
+
+
+def _sym_max_bound(M):
+    """A proven upper bound on λ_max((M + Mᵀ)/2): padded eigvalsh, or Gershgorin."""
+    n = M.shape[0]
+    if n <= DENSE_NORM_MAX:
+        dense = _dense(M)
+        top = float(np.linalg.eigvalsh(0.5 * (dense + dense.T))[-1])
+        scale = float(np.max(np.abs(dense))) if dense.size else 0.0
+        return top + _PAD * max(scale, 1e-300) * n
+    Ms = 0.5 * (sp.csr_matrix(M) + sp.csr_matrix(M).T)
+    diag = Ms.diagonal()
+    off = np.asarray(abs(Ms).sum(axis=1)).ravel() - np.abs(diag)
+    return float(np.max(diag + off)) * (1 + _PAD)
+
+
+def mmatrix_theta(problem):
+    """``Θ = diag(p / q)``, ``H q = 1``, ``Hᵀ p = 1``, ``H = κ(I - D̆)``: for a
+    non-singular M-matrix H (a spanning tree rooted at the leader) it makes
+    ``ΘH + HᵀΘ ≻ 0``, i.e. a half-plane ``Re λ < 1`` in the Θ-weighted sense."""
+    import scipy.sparse.linalg as spla
+
+    n = problem.n_followers
+    H = sp.csc_matrix(sp.identity(n) - sp.csr_matrix(problem.D_breve)) * problem.kappa
+    lu = spla.splu(H)
+    q = lu.solve(np.ones(n))
+    p = lu.solve(np.ones(n), trans="T")
+    return p / q
 
 
 def perron_theta(problem, alpha):
@@ -234,7 +278,8 @@ def spectral_disk(problem, theta=None, center=None, label="identity"):
     else:
         M = (s[:, None] * shift) / s[None, :]
     r, how = _norm_bound(M)
-    return SpectralDisk(c, r, theta, float(np.max(theta)), str(label), how)
+    return SpectralDisk(c, r, theta, float(np.max(theta)), str(label), how,
+                        c + _sym_max_bound(M))
 
 
 #: largest θ_max / θ_min of a candidate disk
@@ -253,6 +298,10 @@ def candidate_disks(problem, perron_alphas=PERRON_ALPHAS, depth_qs=DEPTH_QS):
     itself) are dropped: no local LMI can hold there when Â is not Schur.
     """
     disks = [spectral_disk(problem)]
+    theta = mmatrix_theta(problem)
+    if np.all(np.isfinite(theta)) and np.all(theta > 0) and \
+            np.max(theta) / np.min(theta) <= MAX_COND:
+        disks.append(spectral_disk(problem, theta, label="M-matrix"))
     for a in perron_alphas:
         theta = perron_theta(problem, a)
         if np.all(np.isfinite(theta)) and np.max(theta) <= MAX_COND:
@@ -269,14 +318,24 @@ def candidate_disks(problem, perron_alphas=PERRON_ALPHAS, depth_qs=DEPTH_QS):
     return [d for d in disks if d.center + d.radius < 1.0]
 
 
-def _local_blocks(problem, F, disk, P, T):
-    """``L11, L12, L22`` of the local LMI ``[A_c F B̂]ᵀP[...] - diag(...)``."""
+def uses_half_plane(disk):
+    """Whether the local LMI carries the half-plane term (h < 1)."""
+    return bool(np.isfinite(disk.half_plane) and disk.half_plane < 1.0)
+
+
+def _local_blocks(problem, F, disk, P, T, S):
+    """``L11, L12, L22`` of the local LMI ``[A_c F B̂]ᵀP[...] - Q``, where the
+    (ρ, δ) block of Q is ``[[P - CᵀC - C̃ᵀ(r²T + 2(h - c)S)C̃, C̃ᵀS], [SC̃, T]]``."""
     Ac = problem.leader_A - (1.0 - disk.center) * F @ problem.C_tilde
     G = np.hstack([Ac, F])
     n, my = problem.order, problem.m_y
+    Ct = problem.C_tilde
+    h = disk.half_plane if uses_half_plane(disk) else 0.0
     Q = np.zeros((n + my, n + my))
-    Q[:n, :n] = P - problem.C.T @ problem.C - disk.radius**2 * (
-        problem.C_tilde.T @ T @ problem.C_tilde)
+    Q[:n, :n] = P - problem.C.T @ problem.C - Ct.T @ (
+        disk.radius**2 * T + 2.0 * (h - disk.center) * S) @ Ct
+    Q[:n, n:] = Ct.T @ S
+    Q[n:, :n] = S @ Ct
     Q[n:, n:] = T
     L11 = G.T @ P @ G - Q
     L12 = G.T @ P @ problem.B_hat_w
@@ -284,7 +343,7 @@ def _local_blocks(problem, F, disk, P, T):
     return 0.5 * (L11 + L11.T), L12, 0.5 * (L22 + L22.T)
 
 
-def certify_disk(problem, F, disk, P, T):
+def certify_disk(problem, F, disk, P, T, S=None):
     """Re-check a disk certificate in numpy and return its smallest proven γ.
 
     The local LMI is ``[[L11, L12], [L12ᵀ, L22 - γ² I]] ≺ 0``; with
@@ -298,6 +357,9 @@ def certify_disk(problem, F, disk, P, T):
     disk : SpectralDisk
     P, T : array_like
         Symmetric, positive definite.
+    S : array_like, optional
+        The half-plane multiplier, positive semidefinite (None or with a disk
+        whose half-plane is not used: zero).
 
     Returns
     -------
@@ -313,11 +375,14 @@ def certify_disk(problem, F, disk, P, T):
     F = as_gain(F, problem)
     P = 0.5 * (np.asarray(P, float) + np.asarray(P, float).T)
     T = 0.5 * (np.asarray(T, float) + np.asarray(T, float).T)
+    S = np.zeros_like(T) if (S is None or not uses_half_plane(disk)) else \
+        0.5 * (np.asarray(S, float) + np.asarray(S, float).T)
     scale = max(1.0, float(np.linalg.norm(P, 2)))
-    if np.linalg.eigvalsh(P)[0] <= 0 or np.linalg.eigvalsh(T)[0] <= 0:
-        raise CertificateError("the disk certificate's P and T must be positive definite",
-                               status="certificate failed")
-    L11, L12, L22 = _local_blocks(problem, F, disk, P, T)
+    if np.linalg.eigvalsh(P)[0] <= 0 or np.linalg.eigvalsh(T)[0] <= 0 or \
+            np.linalg.eigvalsh(S)[0] < 0:
+        raise CertificateError("the disk certificate's P and T must be positive definite "
+                               "and S positive semidefinite", status="certificate failed")
+    L11, L12, L22 = _local_blocks(problem, F, disk, P, T, S)
     top = float(np.linalg.eigvalsh(L11)[-1])
     if top >= -_CHECK * scale:
         raise CertificateError(
@@ -337,39 +402,74 @@ def certify_disk(problem, F, disk, P, T):
                                status="certificate failed")
     gl = float(np.sqrt(g))
     return DiskCertificate(gl * float(np.sqrt(disk.cond)), gl, disk, P, T, F,
-                           worst / scale)
+                           worst / scale, S)
+
+
+def local_q(problem, disk, P, T, S, g):
+    """The PICOS matrix Q of the local LMI (see :func:`certify_disk`), its (ω, ω)
+    block ``g I``; `S` None when the half-plane is not used."""
+    import picos as pc
+
+    n, my, mw = problem.order, problem.m_y, problem.m_w
+    K = pc.Constant
+    Ct = K(problem.C_tilde)
+    mult = disk.radius**2 * T
+    if S is not None:
+        mult = mult + 2.0 * (disk.half_plane - disk.center) * S
+    q11 = P - K(problem.C.T @ problem.C) - Ct.T * mult * Ct
+    q12 = Ct.T * S if S is not None else K(np.zeros((n, my)))
+    return pc.block([[q11, q12, K(np.zeros((n, mw)))],
+                     [q12.T, T, K(np.zeros((my, mw)))],
+                     [K(np.zeros((mw, n))), K(np.zeros((mw, my))), g * K(np.eye(mw))]])
+
+
+def local_variables(problem, disk):
+    """The PICOS variables (T, S, g) of the local LMI and their constraints."""
+    import picos as pc
+
+    my = problem.m_y
+    T = pc.SymmetricVariable("T", my)
+    S = pc.SymmetricVariable("S", my) if uses_half_plane(disk) else None
+    g = pc.RealVariable("g")
+    return T, S, g
+
+
+def solve_local(pp, P, T, S, g, p_max, solver):
+    """Add the bounds, minimise g, solve (time-limited); True when a point came back."""
+    from ..synthesis.solvers import deadline, margin, solve
+
+    n, my = P.shape[0], T.shape[0]
+    pp.add_constraint(P << p_max * np.eye(n))
+    pp.add_constraint(T >> margin(p_max) * np.eye(my))
+    if S is not None:
+        pp.add_constraint(S >> 0)
+    pp.set_objective("min", g)
+    with deadline(SDP_TIME_LIMIT):
+        rec = solve(pp, solver, dict(SDP_OPTIONS))
+    return bool(rec.ok and P.value is not None)
+
+
+def _value(x):
+    return None if x is None else np.atleast_2d(np.array(x.value, dtype=float))
 
 
 def _analysis_sdp(problem, F, disk, p_max, solver):
-    """(P, T) minimising γ² of the local LMI for a fixed F, or None."""
+    """(P, T, S) minimising γ² of the local LMI for a fixed F, or None."""
     import picos as pc
 
-    from ..synthesis.solvers import deadline, margin, solve
+    from ..synthesis.solvers import margin
 
     n, my, mw = problem.order, problem.m_y, problem.m_w
     Ac = problem.leader_A - (1.0 - disk.center) * F @ problem.C_tilde
     pp = pc.Problem()
     P = pc.SymmetricVariable("P", n)
-    T = pc.SymmetricVariable("T", my)
-    g = pc.RealVariable("g")
-    delta = margin(p_max)
+    T, S, g = local_variables(problem, disk)
     PG = pc.block([[P * pc.Constant(Ac), P * pc.Constant(F), P * pc.Constant(problem.B_hat_w)]])
-    q11 = P - pc.Constant(problem.C.T @ problem.C) - disk.radius**2 * (
-        pc.Constant(problem.C_tilde.T) * T * pc.Constant(problem.C_tilde))
-    Q = pc.block([[q11, pc.Constant(np.zeros((n, my))), pc.Constant(np.zeros((n, mw)))],
-                  [pc.Constant(np.zeros((my, n))), T, pc.Constant(np.zeros((my, mw)))],
-                  [pc.Constant(np.zeros((mw, n))), pc.Constant(np.zeros((mw, my))),
-                   g * pc.Constant(np.eye(mw))]])
-    pp.add_constraint(pc.block([[P, PG], [PG.T, Q]]) >> delta * np.eye(2 * n + my + mw))
-    pp.add_constraint(P << p_max * np.eye(n))
-    pp.add_constraint(T >> delta * np.eye(my))
-    pp.set_objective("min", g)
-    with deadline(SDP_TIME_LIMIT):
-        rec = solve(pp, solver, dict(SDP_OPTIONS))
-    if not rec.ok or P.value is None:
+    Q = local_q(problem, disk, P, T, S, g)
+    pp.add_constraint(pc.block([[P, PG], [PG.T, Q]]) >> margin(p_max) * np.eye(2 * n + my + mw))
+    if not solve_local(pp, P, T, S, g, p_max, solver):
         return None
-    return (np.atleast_2d(np.array(P.value, dtype=float)),
-            np.atleast_2d(np.array(T.value, dtype=float)))
+    return _value(P), _value(T), _value(S)
 
 
 def disk_certificate(problem, F, *, disks=None, p_max=1e6, solver="cvxopt"):
