@@ -29,8 +29,8 @@ from .._validation import as_flag, as_positive_float, as_radius
 from ..core.problem import as_problem
 from ..exceptions import CertificateError, InfeasibleError
 from ..lti.stability import is_detectable
-from .disk import (candidate_disks, certify_disk, disk_certificate, local_q, local_variables,
-                   solve_local)
+from .disk import (P_MAX_LADDER, candidate_disks, certify_disk, disk_certificate, local_q,
+                   local_variables, solve_local)
 from .links import link_norms
 from .norm import MAX_DIRECT_STATES, directed_network_norm
 from .stability import directed_stability
@@ -133,8 +133,10 @@ def _synthesis_sdp(problem, disk, p_max, solver):
 
 
 def _one_disk(problem, disk, p_max, solver):
-    """The certificate of the gain designed on one disk, or None."""
-    sol = _synthesis_sdp(problem, disk, p_max, solver)
+    """The certificate of the gain designed on one disk, or None (the ‖P‖ bounds of
+    :data:`~hinf_tracking.directed.disk.P_MAX_LADDER` tried in turn)."""
+    sol = next((x for x in (_synthesis_sdp(problem, disk, p_max * k, solver)
+                            for k in P_MAX_LADDER) if x is not None), None)
     if sol is None:
         return None
     P, V, T, S = sol

@@ -68,7 +68,7 @@ from ..exceptions import CertificateError, ParameterError
 __all__ = ["SpectralDisk", "DiskCertificate", "spectral_disk", "candidate_disks",
            "disk_certificate", "certify_disk", "perron_theta", "depth_theta",
            "mmatrix_theta", "uses_half_plane", "local_q", "local_variables", "solve_local",
-           "DENSE_NORM_MAX", "PERRON_ALPHAS", "DEPTH_QS", "MAX_COND"]
+           "DENSE_NORM_MAX", "PERRON_ALPHAS", "DEPTH_QS", "MAX_COND", "P_MAX_LADDER", "G_MAX"]
 
 #: largest number of followers for which the disk radius is a dense 2-norm
 DENSE_NORM_MAX = 1500
@@ -78,6 +78,10 @@ PERRON_REG = 1e-3                  # regularisation of the Perron vectors
 #: seconds and PICOS options of each small disk SDP (cvxopt can stall on these)
 SDP_TIME_LIMIT = 10.0
 SDP_OPTIONS = (("max_iterations", 200),)
+#: the bounds on ‖P‖ tried in turn (times p_max) when cvxopt fails on a disk SDP,
+#: and the bound on γ² that keeps the SDP bounded
+P_MAX_LADDER = (1.0, 1e-2, 1e-4)
+G_MAX = 1e10
 
 
 @dataclass(frozen=True)
@@ -443,6 +447,7 @@ def solve_local(pp, P, T, S, g, p_max, solver):
     pp.add_constraint(T >> margin(p_max) * np.eye(my))
     if S is not None:
         pp.add_constraint(S >> 0)
+    pp.add_constraint(g <= G_MAX)          # a bounded problem: cvxopt stalls less
     pp.set_objective("min", g)
     with deadline(SDP_TIME_LIMIT):
         rec = solve(pp, solver, dict(SDP_OPTIONS))
@@ -513,7 +518,8 @@ def disk_certificate(problem, F, *, disks=None, p_max=1e6, solver="cvxopt"):
     check_solver(solver, {})
     best = None
     for disk in (candidate_disks(problem) if disks is None else disks):
-        sol = _analysis_sdp(problem, F, disk, p_max, solver)
+        sol = next((x for x in (_analysis_sdp(problem, F, disk, p_max * k, solver)
+                                for k in P_MAX_LADDER) if x is not None), None)
         if sol is None:
             continue
         try:
