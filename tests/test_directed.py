@@ -173,18 +173,18 @@ def test_disk_design_is_certified_and_the_certificate_is_rejected_when_perturbed
     prob = _directed(platoon_adjacency(8))
     d = ht.synthesize(prob, method="disk")
     cert = d.certificate
-    again = certify_disk(prob, cert.F, cert.disk, cert.P, cert.T)
+    again = certify_disk(prob, cert.F, cert.disk, cert.P, cert.T, cert.S)
     assert again.gamma == pytest.approx(cert.gamma, rel=1e-9)
     assert again.gamma >= _direct_reference(prob, cert.F)
     assert d.achieved_gamma <= d.gamma
     with pytest.raises(CertificateError):
-        certify_disk(prob, 4 * cert.F, cert.disk, cert.P, cert.T)
+        certify_disk(prob, 4 * cert.F, cert.disk, cert.P, cert.T, cert.S)
     with pytest.raises(CertificateError):
-        certify_disk(prob, cert.F, cert.disk, -cert.P, cert.T)
+        certify_disk(prob, cert.F, cert.disk, -cert.P, cert.T, cert.S)
     bigger = type(cert.disk)(cert.disk.center, 3 * cert.disk.radius, cert.disk.theta,
-                             cert.disk.cond, "wrong", "test")
+                             cert.disk.cond, "wrong", "test", cert.disk.half_plane)
     with pytest.raises(CertificateError):
-        certify_disk(prob, cert.F, bigger, cert.P, cert.T)
+        certify_disk(prob, cert.F, bigger, cert.P, cert.T, cert.S)
 
 
 def test_disk_certificate_bounds_the_exact_norm_on_the_canonical_digraphs(directed_problem):
