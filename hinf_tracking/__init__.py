@@ -37,7 +37,8 @@ from .app.study import run_study
 from .robust.switching import certify_switching
 from .tuning.tradeoffs import tradeoff
 from .directed.norm import DirectedNorm, directed_network_norm
-from .directed.disk import disk_certificate, spectral_disk
+from .directed.certificate import disk_certificate
+from .directed.disk import spectral_disk
 from .directed.design import DirectedDesign, disk_synthesize
 
 __all__ = [

@@ -11,6 +11,7 @@ at ``hinf_tracking.*``.
 """
 
 from . import auto
+from . import certificate
 from . import design
 from . import digraphs
 from . import disk
@@ -19,6 +20,7 @@ from . import norm
 from . import stability
 from . import tune
 from .auto import *  # noqa: F401,F403
+from .certificate import *  # noqa: F401,F403
 from .design import *  # noqa: F401,F403
 from .digraphs import *  # noqa: F401,F403
 from .disk import *  # noqa: F401,F403
@@ -27,5 +29,5 @@ from .norm import *  # noqa: F401,F403
 from .stability import *  # noqa: F401,F403
 from .tune import *  # noqa: F401,F403
 
-_MODULES = (auto, design, digraphs, disk, links, norm, stability, tune)
+_MODULES = (auto, certificate, design, digraphs, disk, links, norm, stability, tune)
 __all__ = list(dict.fromkeys(name for module in _MODULES for name in module.__all__))

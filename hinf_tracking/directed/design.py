@@ -7,7 +7,7 @@ with ``V = P F`` as a variable (Schur complement: linear in P, V, T and γ²),
      [·, 0, 0, γ² I]] ≻ 0,   P A_c = P Â - (1 - c) V C̃,
 
 for each candidate disk (c, r, Θ), sets ``F = P⁻¹V`` and re-certifies F in
-numpy (:func:`~hinf_tracking.directed.disk.certify_disk`, which also returns
+numpy (:func:`~hinf_tracking.directed.certificate.certify_disk`, which also returns
 the smallest γ the matrices prove).  The certified network bound is
 ``γ √cond(Θ)``, valid for *this* graph; with ``string_stable=True`` only Θ = I
 is used, so the bound does not grow with the number of followers, and on a
@@ -29,8 +29,9 @@ from .._validation import as_flag, as_positive_float, as_radius
 from ..core.problem import as_problem
 from ..exceptions import CertificateError, InfeasibleError
 from ..lti.stability import is_detectable
-from .disk import (P_MAX_LADDER, candidate_disks, certify_disk, disk_certificate, local_q,
-                   local_variables, solve_local)
+from .certificate import (P_MAX_LADDER, certify_disk, disk_certificate, local_q,
+                          local_variables, solve_local)
+from .disk import candidate_disks
 from .links import link_norms
 from .norm import MAX_DIRECT_STATES, directed_network_norm
 from .stability import directed_stability
@@ -134,7 +135,7 @@ def _synthesis_sdp(problem, disk, p_max, solver):
 
 def _one_disk(problem, disk, p_max, solver):
     """The certificate of the gain designed on one disk, or None (the ‖P‖ bounds of
-    :data:`~hinf_tracking.directed.disk.P_MAX_LADDER` tried in turn)."""
+    :data:`~hinf_tracking.directed.certificate.P_MAX_LADDER` tried in turn)."""
     sol = next((x for x in (_synthesis_sdp(problem, disk, p_max * k, solver)
                             for k in P_MAX_LADDER) if x is not None), None)
     if sol is None:

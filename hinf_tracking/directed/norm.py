@@ -116,7 +116,7 @@ def _unstable(problem, F, stab, t0):
 
 
 def _sparse(problem, F, rtol, t0, certify):
-    from .disk import disk_certificate
+    from .certificate import disk_certificate
 
     stab = directed_stability(problem, F)
     if stab.stable is False:
