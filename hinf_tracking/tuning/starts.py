@@ -16,7 +16,8 @@ them at once.
   Mahler measure of Â's unstable eigenvalues [3]_.
 * :func:`hinf_filter_start`: the central H∞ filter gain of
   :mod:`hinf_tracking.synthesis.bounds` at a level slightly above γ_single, rescaled
-  for the spectrum.
+  for the spectrum (blended with the dare gain where that alone has too little
+  gain margin).
 * :func:`scalable_starts`: all of the above that succeed (and stabilise every
   mode), optionally with random perturbations.
 
@@ -57,12 +58,15 @@ from ._rotation import rotation_leader, rotation_problem
 from ._start_common import covariance, require_start_problem, scale_interval
 
 __all__ = ["dare_start", "low_gain_start", "hinf_filter_start", "scalable_starts",
-           "rotation_leader", "rotation_problem", "scale_interval"]
+           "rotation_leader", "rotation_problem", "scale_interval", "BLEND_LADDER"]
 
 #: process-noise weights q (Q = qI) tried by :func:`dare_start`
 DARE_Q_LADDER = (1.0, 1e-2, 1e-4, 1e-6, 1e-8)
 #: modified-ARE iterations per margin tried by :func:`scalable_starts`
 SCALABLE_MARE_ITER = 150
+#: blend weights t of ``(1 - t) F_dare + t L / s_ref`` tried, largest first, when no
+#: rescaled H∞ filter gain L / s_ref stabilises every mode (:func:`hinf_filter_start`)
+BLEND_LADDER = tuple(0.5 ** k for k in range(1, 11))
 #: number of scales, log-spaced over ``[1/s_max, 1/s_min]``, tried by observer_start
 _OBSERVER_SCALES = 200
 
@@ -222,7 +226,10 @@ def hinf_filter_start(problem, *, radius=0.98, gamma_factor=1.05,
     their geometric and arithmetic means and the mean of the s_i; the
     combination (r, level, s_ref) with the smallest exact network norm wins.
     The mode with ``s_i = s_ref`` is then the filter itself; a smaller r or a
-    higher level gives the other modes more gain margin.
+    higher level gives the other modes more gain margin.  When no combination
+    stabilises every mode (wide spectra: orders 24-48 of the rotation leaders
+    on 20 followers), the gain margin is restored by blending the gains of the
+    first radius with the dare gain (weights :data:`BLEND_LADDER`).
 
     Parameters
     ----------
@@ -273,7 +280,7 @@ def hinf_filter_start(problem, *, radius=0.98, gamma_factor=1.05,
     cands = _centres(s_min, s_max)
     cands["mean"] = float(np.mean(1.0 - np.real(problem.eigenvalues)))
     radii = (radius,) if radius_ladder is None else tuple(radius_ladder)
-    best, best_norm, tried = None, np.inf, []
+    best, best_norm, tried, gains = None, np.inf, [], []
     for r in radii:
         try:
             bound = single_mode_lower_bound(problem, radius=r, rtol=1e-3)
@@ -287,17 +294,59 @@ def hinf_filter_start(problem, *, radius=0.98, gamma_factor=1.05,
                 tried.append(f"radius {r:g}, level {gf:g} gamma_single: {exc}")
                 continue
             fam = ModeFamily(problem, L)
+            gains.append((f"radius {r:g}, level {gf:g}", r, L))
             for s in cands.values():
                 norm = fam.with_gain(L / s).network_norm()[0]
                 tried.append(f"radius {r:g}, level {gf:g}, s_ref {s:.4g}: {norm:.4g}")
                 if norm < best_norm:
                     best, best_norm = L / s, norm
+    if best is None and gains:
+        # the gain margin restored: blended towards the dare gain (orders 24-48)
+        best, best_norm, more = _restore_margin(problem, [g for g in gains
+                                                          if g[1] == gains[0][1]], cands)
+        tried += more
     if best is None:
         raise InfeasibleError(
             "the rescaled H∞ filter gain does not stabilise every mode for any radius, "
-            "level and s_ref tried: expected a finite network norm, got inf",
+            "level and s_ref tried, nor blended with the dare gain: expected a finite "
+            "network norm, got inf",
             status="; ".join(tried[-3:]), hint="use low_gain_start")
     return np.array(best, dtype=float)
+
+
+def _restore_margin(problem, gains, cands):
+    """The filter gains blended with the dare gain, whose margin covers the spectrum.
+
+    The central H∞ filter gain L is nearly the best one for the mode it is
+    rescaled for, but has little gain margin: at orders 24-48 of the rotation
+    leaders on a 20-follower graph (s_max / s_min = 40) ``L / s_ref`` leaves
+    7-18 of the 19 modes unstable for every s_ref.  For each gain and s_ref,
+    ``F = (1 - t) F_dare + t L / s_ref`` with the largest t of
+    :data:`BLEND_LADDER` that makes every mode Schur (one batched eigenvalue
+    call per t); the F with the smallest exact network norm is returned as
+    ``(F, norm, tried)`` (``(None, inf, tried)`` if none, or no dare gain).
+    Measured at order 24 on that graph: 19.6 (t = 1/8, level 2.1 γ_single,
+    geometric s_ref) against 77.8 for the dare gain itself.
+    """
+    try:
+        F_dare = dare_start(problem)
+    except InfeasibleError as exc:
+        return None, np.inf, [f"dare blend: {exc}"]
+    lams = _distinct_lams(problem)
+    family = ModeFamily(problem, F_dare)
+    best, best_norm, tried = None, np.inf, []
+    for label, _, L in gains:
+        for s in cands.values():
+            for t in BLEND_LADDER:
+                F = (1.0 - t) * F_dare + t * (L / s)
+                fam = family.with_gain(F)
+                if float(np.max(fam.spectral_radii(lams))) < 1.0:
+                    norm = float(fam.network_norm()[0])
+                    tried.append(f"{label}, s_ref {s:.4g}, dare blend t={t:g}: {norm:.4g}")
+                    if norm < best_norm:
+                        best, best_norm = F, norm
+                    break
+    return best, best_norm, tried
 
 
 @single_threaded_blas
