@@ -21,7 +21,7 @@ import json
 import time
 
 from _isolate import run_case
-from bench_tuning import DESIGN_BUDGET_S, design_case, rotation_leader_problem
+from bench_tuning import DESIGN_BUDGET_S, rotation_leader_problem
 from common import machine
 
 #: seconds for the two-mode network bound's search
