@@ -41,7 +41,8 @@ def check_never_worse(graph, order, budget):
     assert auto.gamma >= auto.lower_bound
 
 
-@pytest.mark.parametrize("order, budget", [(6, 3.0), (12, 4.0)])
+@pytest.mark.parametrize("order, budget",
+                         [(6, 3.0), pytest.param(12, 4.0, marks=pytest.mark.slow)])
 def test_auto_is_never_worse_than_the_baseline_fast(order, budget):
     # the fast twin of the family below: the paper's graph, short budgets
     check_never_worse("paper", order, budget)

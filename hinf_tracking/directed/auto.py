@@ -68,7 +68,7 @@ def directed_auto(problem, time_limit=60.0, solver="cvxopt"):
     >>> from hinf_tracking.directed import platoon_adjacency
     >>> prob = ht.paper_example().replace(adjacency=platoon_adjacency(5),
     ...                                   require_undirected=False)
-    >>> d = ht.synthesize(prob, method="auto", time_limit=20)
+    >>> d = ht.synthesize(prob, method="auto", time_limit=4)
     >>> d.method, bool(d.achieved_gamma <= d.gamma)
     ('auto', True)
     """
