@@ -238,6 +238,15 @@ def _resonances(transfer, grid, vals):
     return np.clip(np.asarray(out, dtype=float), 0.0, np.pi)
 
 
+def _sigma_or_nan(transfer, w):
+    """σ_max at ω, or NaN when the evaluation breaks down in floating point (an
+    SVD that does not converge near the float range: no bound is claimed)."""
+    try:
+        return transfer.sigma(w)
+    except (np.linalg.LinAlgError, ArithmeticError, ValueError):
+        return float("nan")
+
+
 def peak_search(transfer, rtol=1e-6, extra=()):
     """The largest σ_max found over ω in [0, π]: a grid, resonances, local refinements.
 
@@ -247,23 +256,26 @@ def peak_search(transfer, rtol=1e-6, extra=()):
     largest local maxima are refined by a bounded scalar search.
 
     Returns ``(value, omega)``; `value` is a lower bound of the H∞ norm (every
-    value is an evaluation at a real frequency).
+    value is an evaluation at a real frequency; evaluations that break down in
+    floating point are skipped, and NaN is returned when all of them do).
     """
     from scipy.optimize import minimize_scalar
 
     grid = np.unique(np.concatenate([_grid(), np.asarray(extra, float).ravel()]))
-    vals = np.array([transfer.sigma(w) for w in grid])
-    best = int(np.argmax(vals))
+    vals = np.array([_sigma_or_nan(transfer, w) for w in grid])
+    if np.all(np.isnan(vals)):
+        return float("nan"), float("nan")
+    best = int(np.nanargmax(vals))
     if not np.isfinite(vals[best]):
         return float("inf"), float(grid[best])
     with small_dense():
         more = np.setdiff1d(np.unique(_resonances(transfer, grid, vals)), grid)
     if more.size:
         grid = np.concatenate([grid, more])
-        vals = np.concatenate([vals, [transfer.sigma(w) for w in more]])
+        vals = np.concatenate([vals, [_sigma_or_nan(transfer, w) for w in more]])
         order = np.argsort(grid)
         grid, vals = grid[order], vals[order]
-        best = int(np.argmax(vals))
+        best = int(np.nanargmax(vals))
         if not np.isfinite(vals[best]):
             return float("inf"), float(grid[best])
     interior = [k for k in range(len(grid))
@@ -274,7 +286,8 @@ def peak_search(transfer, rtol=1e-6, extra=()):
         lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
         if hi <= lo:
             continue
-        res = minimize_scalar(lambda w: -transfer.sigma(w), bounds=(lo, hi), method="bounded",
+        res = minimize_scalar(lambda w: -np.nan_to_num(_sigma_or_nan(transfer, w), nan=0.0),
+                              bounds=(lo, hi), method="bounded",
                               options={"xatol": max(1e-12, 1e-4 * np.sqrt(rtol) * hi)})
         if -res.fun > top_val:
             top_val, top_w = float(-res.fun), float(res.x)

@@ -125,6 +125,8 @@ def _sparse(problem, F, rtol, t0, certify):
     transfer = SparseTransfer(stacked_state_matrix(problem, F), problem.B_hat_w, problem.C,
                               problem.n_followers)
     low, w = peak_search(transfer, rtol)      # a lower end even if the network is unstable
+    if np.isnan(low):                         # every evaluation broke down: claim nothing
+        low, w = 0.0, 0.0
     upper, source = float("inf"), "none (no disk certificate for this gain)"
     if cert is not None:
         upper, source = max(cert.gamma, low), (
