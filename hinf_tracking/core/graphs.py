@@ -30,6 +30,7 @@ __all__ = [
     "ring_adjacency",
     "grid_adjacency",
     "rgg_radius",
+    "even_pins",
 ]
 
 
@@ -262,7 +263,7 @@ def ring_adjacency(n_followers, n_pins=1, pin_weight=1.0, weight=1.0, closed=Tru
            [0. , 1. , 0. , 1. , 0. ]])
     """
     n = as_positive_int(n_followers, "n_followers")
-    pins = _even_pins(n, n_pins, "n_followers")
+    pins = even_pins(n, n_pins, "n_followers")
     pin_weight = as_positive_float(pin_weight, "pin_weight")
     weight = as_positive_float(weight, "weight")
     rows = np.arange(n - 1, dtype=np.int64)
@@ -272,9 +273,33 @@ def ring_adjacency(n_followers, n_pins=1, pin_weight=1.0, weight=1.0, closed=Tru
     return _assemble(n, rows, cols, weight, pins, pin_weight)
 
 
-def _even_pins(n, n_pins, limit):
-    """Followers ``0, n/k, 2n/k, ...`` (rounded down), ``k = n_pins <= n``;
-    `limit` names n in the error message."""
+def even_pins(n, n_pins, limit):
+    """Evenly spaced pinned followers: ``0, n/k, 2n/k, ...`` (0-based, rounded down).
+
+    Parameters
+    ----------
+    n : int
+        Number of followers.
+    n_pins : int
+        ``k``, with ``1 <= k <= n``.
+    limit : str
+        How the error message names n (e.g. ``"n_followers"``).
+
+    Returns
+    -------
+    ndarray of int64
+
+    Raises
+    ------
+    InputTypeError, ParameterError
+        `n_pins` not a positive integer, or above n.
+
+    Examples
+    --------
+    >>> from hinf_tracking.core.graphs import even_pins
+    >>> even_pins(10, 3, "n_followers").tolist()
+    [0, 3, 6]
+    """
     k = as_positive_int(n_pins, "n_pins")
     if k > n:
         raise ParameterError(f"n_pins must be at most {limit} = {n}, got {k}")
@@ -314,7 +339,7 @@ def grid_adjacency(rows, cols, n_pins=1, pin_weight=1.0, weight=1.0):
     r = as_positive_int(rows, "rows")
     c = as_positive_int(cols, "cols")
     n = r * c
-    pins = _even_pins(n, n_pins, "rows * cols")
+    pins = even_pins(n, n_pins, "rows * cols")
     pin_weight = as_positive_float(pin_weight, "pin_weight")
     weight = as_positive_float(weight, "weight")
     idx = np.arange(n, dtype=np.int64).reshape(r, c)

@@ -189,15 +189,11 @@ def solve_local(pp, P, T, S, g, p_max, solver):
     return bool(rec.ok and P.value is not None)
 
 
-def _value(x):
-    return None if x is None else np.atleast_2d(np.array(x.value, dtype=float))
-
-
 def _analysis_sdp(problem, F, disk, p_max, solver):
     """(P, T, S) minimising γ² of the local LMI for a fixed F, or None."""
     import picos as pc
 
-    from ..synthesis.solvers import margin
+    from ..synthesis.solvers import margin, value
 
     n, my, mw = problem.order, problem.m_y, problem.m_w
     Ac = problem.leader_A - (1.0 - disk.center) * F @ problem.C_tilde
@@ -209,7 +205,7 @@ def _analysis_sdp(problem, F, disk, p_max, solver):
     pp.add_constraint(pc.block([[P, PG], [PG.T, Q]]) >> margin(p_max) * np.eye(2 * n + my + mw))
     if not solve_local(pp, P, T, S, g, p_max, solver):
         return None
-    return _value(P), _value(T), _value(S)
+    return value(P), value(T), None if S is None else value(S)
 
 
 def disk_certificate(problem, F, *, disks=None, p_max=1e6, solver="cvxopt"):

@@ -32,7 +32,7 @@ from ..lti.stability import is_detectable
 from .certificate import (P_MAX_LADDER, certify_disk, disk_certificate, local_q,
                           local_variables, solve_local)
 from .disk import candidate_disks
-from .links import link_norms
+from .links import largest_link_norm, link_norms
 from .norm import MAX_DIRECT_STATES, directed_network_norm
 from .stability import directed_stability
 
@@ -89,7 +89,7 @@ class DirectedDesign:
     @property
     def link_norm(self):
         """The largest per-link transfer norm (0 without follower links)."""
-        return max((row["norm"] for row in self.links), default=0.0)
+        return largest_link_norm(self.links)
 
     def summary(self):
         """A dict of the headline numbers (JSON-friendly)."""
@@ -115,7 +115,7 @@ def _synthesis_sdp(problem, disk, p_max, solver):
     """(P, V, T, S) of the disk synthesis LMI with γ² minimised, or None."""
     import picos as pc
 
-    from ..synthesis.solvers import margin
+    from ..synthesis.solvers import margin, value
 
     n, my, mw = problem.order, problem.m_y, problem.m_w
     P = pc.SymmetricVariable("P", n)
@@ -129,8 +129,7 @@ def _synthesis_sdp(problem, disk, p_max, solver):
     pp.add_constraint(pc.block([[P, PG], [PG.T, Q]]) >> margin(p_max) * np.eye(2 * n + my + mw))
     if not solve_local(pp, P, T, S, g, p_max, solver):
         return None
-    return [None if x is None else np.atleast_2d(np.array(x.value, dtype=float))
-            for x in (P, V, T, S)]
+    return [None if x is None else value(x) for x in (P, V, T, S)]
 
 
 def _one_disk(problem, disk, p_max, solver):
@@ -269,9 +268,8 @@ def certified_design(problem, F, method, t0, cert=None, status=""):
     (direct route), whichever is smaller; a design with neither is refused.
     """
     achieved = directed_network_norm(problem, F)
-    bounds = [b for b in ((cert.gamma if cert is not None else np.inf),
-                          (achieved.upper if achieved.kind == "exact" else np.inf))]
-    gamma = float(min(bounds))
+    gamma = float(min(cert.gamma if cert is not None else np.inf,
+                      achieved.upper if achieved.kind == "exact" else np.inf))
     if not np.isfinite(gamma):
         raise InfeasibleError("the gain has neither a disk certificate nor an exact "
                               "network norm", hint="use a smaller graph or disk_synthesize")

@@ -13,7 +13,8 @@ spanning tree rooted at the leader (Assumption 2).
 import numpy as np
 import scipy.sparse as sp
 
-from .._validation import as_flag, as_positive_float, as_positive_int
+from .._validation import as_flag, as_fraction, as_positive_float, as_positive_int
+from ..core.graphs import even_pins
 from ..exceptions import ParameterError
 
 __all__ = ["platoon_adjacency", "directed_ring_adjacency", "random_directed_adjacency"]
@@ -109,17 +110,14 @@ def directed_ring_adjacency(n_followers, n_pins=1, weight=1.0, pin_weight=1.0):
     n = as_positive_int(n_followers, "n_followers")
     if n < 2:
         raise ParameterError(f"a directed ring needs n_followers >= 2, got {n}")
-    k = as_positive_int(n_pins, "n_pins")
-    if k > n:
-        raise ParameterError(f"n_pins must be at most n_followers = {n}, got {k}")
+    pins = even_pins(n, n_pins, "n_followers") + 1          # 1-based node indices
     w = as_positive_float(weight, "weight")
     wp = as_positive_float(pin_weight, "pin_weight")
     node = np.arange(1, n + 1)
     pred = np.where(node == 1, n, node - 1)
-    pins = (np.arange(k) * n) // k + 1
     rows = np.concatenate([node, pins])
-    cols = np.concatenate([pred, np.zeros(k, dtype=np.int64)])
-    return _csr(n, rows, cols, np.concatenate([np.full(n, w), np.full(k, wp)]))
+    cols = np.concatenate([pred, np.zeros(pins.size, dtype=np.int64)])
+    return _csr(n, rows, cols, np.concatenate([np.full(n, w), np.full(pins.size, wp)]))
 
 
 def random_directed_adjacency(n_followers, in_degree=3, pinned_fraction=0.01, weight=1.0,
@@ -160,9 +158,7 @@ def random_directed_adjacency(n_followers, in_degree=3, pinned_fraction=0.01, we
     """
     n = as_positive_int(n_followers, "n_followers")
     d = as_positive_int(in_degree, "in_degree")
-    frac = float(pinned_fraction)
-    if not 0.0 <= frac <= 1.0:
-        raise ParameterError(f"pinned_fraction must be in [0, 1], got {pinned_fraction!r}")
+    frac = as_fraction(pinned_fraction, "pinned_fraction")
     w = as_positive_float(weight, "weight")
     wp = as_positive_float(pin_weight, "pin_weight")
     rng = np.random.default_rng(seed)

@@ -19,7 +19,7 @@ import scipy.sparse as sp
 from ..core.problem import as_gain, as_problem
 from ..lti.norms import hinfnorm_abcd
 
-__all__ = ["link_norms"]
+__all__ = ["link_norms", "largest_link_norm"]
 
 
 def link_norms(problem, F, tol=1e-10):
@@ -67,3 +67,8 @@ def link_norms(problem, F, tol=1e-10):
         rows.append({"d_ii": float(dii), "d_ij": float(dij), "links": int(count),
                      "norm": float(value), "fpeak": float(fpeak)})
     return sorted(rows, key=lambda r: -r["norm"])
+
+
+def largest_link_norm(rows):
+    """The largest ``norm`` of :func:`link_norms` rows (0 without follower links)."""
+    return max((row["norm"] for row in rows), default=0.0)

@@ -23,6 +23,7 @@ import scipy.sparse.csgraph as csgraph
 
 from ..analysis.family import ModeFamily, unique_eigenvalues
 from ..core.problem import as_gain, as_problem
+from ..lti.stability import STABLE
 
 __all__ = ["directed_eigenvalues", "DirectedStability", "directed_stability",
            "DENSE_BLOCK_MAX"]
@@ -124,13 +125,16 @@ def directed_stability(problem, F, max_block=DENSE_BLOCK_MAX):
     F = as_gain(F, problem)
     ev, complete = directed_eigenvalues(problem.D_breve, max_block)
     lams = unique_eigenvalues(ev)[0] if ev.size else ev
-    fam = ModeFamily(problem, F)
-    radii = fam.spectral_radii(lams) if lams.size else np.zeros(1)
+    if lams.size:       # one batched eigen-solve gives both the verdict and the radii
+        classes, poles, _ = ModeFamily(problem, F).classify(lams)
+        radii = np.max(np.abs(poles), axis=1)
+        modes_stable = bool(np.all(classes == STABLE))
+    else:
+        radii, modes_stable = np.zeros(1), True
     k = int(np.argmax(radii))
     worst = complex(lams[k]) if lams.size else complex("nan")
     if not complete:
-        verdict = False if not fam.is_stabilising(lams) else None
-        return DirectedStability(verdict, float(radii[k]), worst,
+        return DirectedStability(None if modes_stable else False, float(radii[k]), worst,
                                  "modes of the components up to max_block only")
-    return DirectedStability(bool(fam.is_stabilising(lams)), float(radii[k]), worst,
+    return DirectedStability(modes_stable, float(radii[k]), worst,
                              "every mode, eigenvalues by strongly connected component")

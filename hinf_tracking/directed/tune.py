@@ -23,7 +23,7 @@ import numpy as np
 from .._validation import as_positive_float, as_positive_int, as_radius
 from ..core.problem import as_gain, as_problem
 from ..exceptions import InfeasibleError, ParameterError
-from .links import link_norms
+from .links import largest_link_norm, link_norms
 from .norm import directed_network_norm
 from .stability import directed_stability
 
@@ -43,7 +43,7 @@ def _radius_bound(problem, F0, radius_max):
 
 
 def _largest_link(problem, F):
-    return max((row["norm"] for row in link_norms(problem, F)), default=0.0)
+    return largest_link_norm(link_norms(problem, F))
 
 
 def _search(problem, F0, cost, rho_max, maxiter, deadline, link_max=None):
