@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from hypothesis import given, settings, strategies as st
 from slycot import ab13dd
 
 import hinf_tracking as ht
@@ -166,3 +167,79 @@ def test_large_weakly_pinned_networks_have_a_finite_exact_norm(adjacency, shape)
     # the norm is determined only to about eps / (1 - ρ) ≈ 3e-8 this close to the circle
     assert low <= norm * (1 + 1e-6)
     assert low >= norm * (1 - 1e-4)
+
+
+# -- the second-order bound on g over an interval (issue 19, item 3) ----------------------
+
+@st.composite
+def hump_families(draw):
+    """A random leader (scaled to spectral radius < 1; sometimes with a
+    defective pole, sometimes non-normal), a random gain and an interval
+    [c - r, c + r] whose centre mode is stable and whose radius keeps r d < 1."""
+    m0 = draw(st.sampled_from([1, 2]))
+    n = draw(st.integers(2, 3))
+    order = n * m0
+    rng = np.random.default_rng(draw(st.integers(0, 2**31 - 1)))
+    A = rng.standard_normal((order, order))
+    kind = draw(st.sampled_from(["random", "defective", "non-normal"]))
+    if kind == "defective":
+        A = np.diag(np.full(order, 0.5)) + np.diag(np.ones(order - 1), 1)
+    elif kind == "non-normal":
+        A = np.triu(A) * 3.0
+        np.fill_diagonal(A, rng.uniform(-0.9, 0.9, order))
+    else:
+        A *= draw(st.floats(0.5, 0.97)) / max(abs(np.linalg.eigvals(A)))
+    m_y = draw(st.integers(1, m0))
+    prob = ht.TrackingProblem(A, m0, 0.5 * np.eye(m0), rng.standard_normal((m0, 2)),
+                              path_adjacency(3), rng.standard_normal((m_y, m0)),
+                              rng.standard_normal((order, order)) * 0.3, h=0.3)
+    fam = ht.ModeFamily(prob, rng.standard_normal((order, m_y)) * draw(st.floats(0.05, 1.0)))
+    c = draw(st.floats(0.0, 1.0))
+    share = draw(st.floats(1e-4, 0.9))
+    return fam, c, share
+
+
+def _mode_norm(fam, lam):
+    """Independent: slycot's AB13DD on the hand-built mode matrix (inf if unstable)."""
+    prob = fam.problem
+    A = prob.leader_A - (1 - lam) * fam.F @ prob.C_tilde
+    if max(abs(np.linalg.eigvals(A))) >= 1:
+        return np.inf
+    return raw_ab13dd(A, prob)[0]
+
+
+@settings(max_examples=30)
+@given(hump_families())
+def test_property_second_order_bound_holds_and_is_sharper(data):
+    fam, c, share = data
+    g, a, b, d = fam.variation_gains(c)
+    if not np.isfinite(g):
+        return                                  # the mode at c is not stable: no bound
+    r = share / d
+    upper = fam.sup_bound(c, r)
+    first_order = g + fam.variation_bound(c, r)
+    assert g <= upper <= first_order * (1 + 1e-9)
+    samples = [_mode_norm(fam, x) for x in np.linspace(c - r, c + r, 41)]
+    assert np.all(np.isfinite(samples))         # small gain: every mode there is stable
+    assert max(samples) <= upper * (1 + 1e-9)
+
+
+def test_second_order_bound_is_sharp_near_a_resonance():
+    # the hump gain of test_spectral_routes: near the top of g the first-order
+    # bound r a b / (1 - r d) is 10-10⁴ times the true variation; the
+    # second-order one stays within a few times it
+    from test_spectral_routes import A_HUMP, F_HUMP
+
+    prob = ht.TrackingProblem(A_HUMP, 2, 0.5 * np.eye(2), np.eye(2), path_adjacency(3),
+                              np.eye(2), np.eye(4), h=0.2)
+    fam = ht.ModeFamily(prob, F_HUMP)
+    grid = np.linspace(0.3, 0.7, 401)
+    top = grid[int(np.argmax(fam.curve(grid)[0]))]
+    for offset in (0.01, 0.03, 0.1):
+        c, r = top + offset, 1e-3
+        g = fam.g(c)
+        true = max(_mode_norm(fam, x) for x in np.linspace(c - r, c + r, 81)) - g
+        old = fam.variation_bound(c, r)
+        new = fam.sup_bound(c, r) - g
+        assert true <= new * (1 + 1e-6) and new <= 3.0 * true
+        assert old >= 10.0 * true

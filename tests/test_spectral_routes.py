@@ -216,7 +216,7 @@ def test_intervals_settled_below_a_raised_lower_end_are_revisited(revisit, monke
     # an interval settled while the lower end was g at the ends (12.6: its sup
     # was within BRACKET_SHARE of that gap) keeps the bracket's upper end at its
     # sup unless it is examined again once a window has found the eigenvalue at
-    # the top of the hump (19.3): then it is split and both halves are excluded
+    # the top of the hump (19.3): then all of it is excluded
     from hinf_tracking.spectral._interval_search import IntervalSearch
 
     monkeypatch.setattr(IntervalSearch, "revisit_settled", revisit)
@@ -228,14 +228,15 @@ def test_intervals_settled_below_a_raised_lower_end_are_revisited(revisit, monke
     sup = fam.g(0.65) + fam.variation_bound(0.65, 0.003)
     assert old_low < fam.g(top) < sup < 1.01 * fam.g(top)    # settled then, split now
     search.heap = []
-    search.revisit = [(a, b, sup, 0.65)]
+    search.revisit = [(a, b, sup, 0.65, old_low)]
     search.to_search = [(0.50, 0.54, fam.g(0.52) + 1.0, fam.g(0.52))]
     search.run(100, _NoBar())
     exact, lower, upper = search.bounds()
     assert lower == pytest.approx(fam.g(top), rel=1e-12) and lower > old_low
     if revisit:
         assert exact and upper == lower and search.revisit == []
-        assert (a, 0.65) in search.excluded and (0.65, b) in search.excluded
+        inside = [(x0, x1) for x0, x1 in search.excluded if a <= x0 and x1 <= b]
+        assert sum(x1 - x0 for x0, x1 in inside) == pytest.approx(b - a)   # all of it
     else:
         assert not exact and upper == sup
 
@@ -252,3 +253,52 @@ def test_an_interval_budget_spent_costs_no_norm_at_the_end():
     assert fam.evaluations == before                # the open intervals' sups were known
     assert not exact and lower <= fam.g(0.52) <= upper
     assert upper >= max(-key for key, *_ in search.heap)
+
+
+def test_a_window_whose_end_sits_on_an_eigenvalue_is_widened(monkeypatch):
+    # a mesh's spectrum has structure: the search's bisection points can land
+    # on an eigenvalue (a double one 1.3e-13 from an end at 3,600 followers),
+    # and counts cannot prove such a window complete; the end is moved out.
+    # Windows with an end on an eigenvalue (closed form), once without widening
+    # (some are then incomplete: those whose end eigenvalue the count put
+    # inside) and once with it (all complete, every eigenvalue found)
+    from hinf_tracking.spectral import _blocks, _spectrum_sources
+    from hinf_tracking.spectral.spectrum import BreveSpectrum
+
+    adj, ev = mesh(12, 13, seed=5)
+    prob, _ = hump_problem(adj, lam_min=ev[0])
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=50,
+                         progress=False)
+    assert spec.route in ("banded", "factor")
+    src = _spectrum_sources.spectrum_source(prob, spec)
+    src.enclosure()
+    ends = [(ev[k], ev[k] + 0.6 * (ev[k + 6] - ev[k])) for k in range(40, 110, 7)]
+    ends += [(ev[k] - 0.6 * (ev[k] - ev[k - 6]), ev[k]) for k in range(40, 110, 7)]
+    monkeypatch.setattr(_blocks, "WIDEN_TRIES", 0)
+    plain = [src.window(a, b)[2] for a, b in ends]
+    assert not all(plain)
+    monkeypatch.undo()
+    for (a, b), was in zip(ends, plain):
+        values, errors, complete = src.window(a, b)
+        assert complete
+        found = np.sort(values[(values > a + 1e-9) & (values < b - 1e-9)])
+        np.testing.assert_allclose(found, ev[(ev > a + 1e-9) & (ev < b - 1e-9)], atol=1e-10)
+        if was:
+            assert values.min() >= a - 1e-9 and values.max() <= b + 1e-9   # not moved
+        assert values.min() > a - 1e-2 * (b - a) and values.max() < b + 1e-2 * (b - a)
+
+
+def test_mesh_interior_peak_on_the_factor_route_is_exact():
+    # the factor route alone (no dense fallback), at a size where a bisection
+    # point of the search sits on a double eigenvalue of the mesh
+    from hinf_tracking.spectral.spectrum import BreveSpectrum
+
+    adj, ev = mesh(30, 31, seed=1)
+    prob, F = hump_problem(adj, lam_min=ev[0])
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=100,
+                         progress=False)
+    assert spec.route in ("banded", "factor")
+    ref, lam = closed_form_norm(ht.ModeFamily(prob, F), ev)
+    res = network_norm(ht.ModeFamily(prob, F), spec)
+    assert res.exact and res.value == pytest.approx(ref, rel=1e-9)
+    assert res.lam == pytest.approx(lam, abs=1e-9)

@@ -74,6 +74,80 @@ def variation_bound(gains, r):
     return float(r * a * b * grow / (1.0 - r * d * grow))
 
 
+def second_order_sup(problem, A0, F, r, gains, tol, polish, target=None):
+    """Validated upper bound on ``g(λ)`` over real ``|λ - c| <= r``, to second order.
+
+    With ``H = (zI - A0)⁻¹``, ``K = (C H F)(C̃ H B̂ω)`` and
+    ``K2 = (C H F)(C̃ H F)(C̃ H B̂ω)``, Woodbury's expansion is
+    ``G_{c+δ} = G_c + δ K + δ² K2 + δ³ R(δ)`` with
+    ``‖R(δ)(z)‖ <= a d² b / (1 - |δ| d)`` at every z (gains of
+    :func:`woodbury_gains`), and also ``G_{c+δ} = G_c + δ K + δ² Q(δ)`` with
+    ``‖Q(δ)(z)‖ <= a d b / (1 - |δ| d)``.  For real δ the norm of the affine
+    part ``‖G_c + δ K‖∞`` is convex in δ, so at most its value at δ = ±r;
+    hence, for ``|δ| <= r``,
+
+        g(c + δ) <= max_± ‖G_c ± r K‖∞
+                    + min(r² a d b, r² ‖K2‖∞ + r³ a d² b) / (1 - r d).
+
+    (the first-order bound of :func:`variation_bound`, ``r a b / (1 - r d)``,
+    is the same with ``‖G_c ± r K‖∞`` replaced by ``g(c) + r a b``).  The
+    first-order term is resolved in frequency and direction: near a
+    resonance, where ``a b`` is tens to thousands of times the slope of g,
+    it stays within a few times the true variation (issue 19).  Every norm
+    carries the allowance GAIN_ALLOWANCE; ``K2``'s norm is computed only when
+    the bound without it does not reach below `target`.
+
+    Parameters
+    ----------
+    problem : TrackingProblem
+    A0 : ndarray
+        The (real, stable) mode matrix at the centre c.
+    F : ndarray
+        The gain.
+    r : float
+        The radius, with ``r d < 1``.
+    gains : tuple of float
+        ``(g, a, b, d)`` at c (``ModeFamily.variation_gains``).
+    tol, polish
+        As for :func:`woodbury_gains`.
+    target : float, optional
+        Stop once the bound is below it.
+
+    Returns
+    -------
+    upper : float
+        inf when not proven (``r d >= 1`` or a gain not finite).
+    norms : int
+        H∞ norms computed (2 or 3).
+    """
+    g, a, b, d = gains
+    grow = 1.0 + GAIN_ALLOWANCE
+    a, b, d = a * grow, b * grow, d * grow
+    if not (np.isfinite(g) and np.isfinite(a) and np.isfinite(b) and r * d < 1.0):
+        return float("inf"), 0
+    n = A0.shape[0]
+    Bw, C, Ct = problem.B_hat_w, problem.C, problem.C_tilde
+    Z, FC = np.zeros((n, n)), F @ Ct
+
+    def norm(A, B, Cm):
+        D = np.zeros((Cm.shape[0], B.shape[1]))
+        return hinfnorm_abcd(A, B, Cm, D, problem.dt, tol, check_stability=False,
+                             polish=polish)[0] * grow
+
+    # G_c + s K: x1 driven by w, x2 by C̃ x1 through F, e = C x1 + s C x2
+    A2 = np.block([[A0, Z], [FC, A0]])
+    B2 = np.vstack([Bw, np.zeros_like(Bw)])
+    first = max(norm(A2, B2, np.hstack([C, s * C])) for s in (r, -r))
+    upper = first + r * r * a * d * b / (1.0 - r * d)
+    if target is not None and upper < target:
+        return float(upper), 2
+    A3 = np.block([[A0, Z, Z], [FC, A0, Z], [Z, FC, A0]])
+    B3 = np.vstack([Bw, np.zeros((2 * n, Bw.shape[1]))])
+    k2 = norm(A3, B3, np.hstack([np.zeros((C.shape[0], 2 * n)), C]))
+    upper = min(upper, first + (r * r * k2 + r ** 3 * a * d * d * b) / (1.0 - r * d))
+    return float(upper), 3
+
+
 def fixed_unstable_pole(A_hat, F, C_tilde, stability_tol):
     """Whether Â has a pole, not stable, that no mode moves (PBH).
 

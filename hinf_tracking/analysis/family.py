@@ -32,8 +32,8 @@ from ..lti.stability import STABLE, pole_classes
 from ._gradients import norm_gradient, radius_gradient
 from ._norm_cache import NormCache
 from ._realisation import real_realisation, signal_names, stable_mode_norm
-from ._variation import (fixed_unstable_pole, pole_stays_outside, variation_bound,
-                         woodbury_gains)
+from ._variation import (fixed_unstable_pole, pole_stays_outside, second_order_sup,
+                         variation_bound, woodbury_gains)
 
 __all__ = ["ModeFamily", "unique_eigenvalues", "PROGRESS_MIN_MODES"]
 
@@ -357,21 +357,8 @@ class ModeFamily:
         return unique[k], float(norms[k]), float(fpeaks[k])
 
     def network_norm(self, progress=None):
-        """``(norm, fpeak)`` of the worst mode: the network norm (Theorem 1).
-
-        :meth:`worst_mode` without λ, in the return shape of
-        ``NetworkClosedLoop.hinfnorm`` and :func:`hinf_tracking.hinfnorm`.
-
-        Parameters
-        ----------
-        progress : bool or None, optional
-            As for :meth:`worst_mode`.
-
-        Returns
-        -------
-        norm, fpeak : float
-            The largest exact mode norm (inf when a mode is not stable; 0.0
-            when D̆ has no eigenvalue) and its peak frequency.
+        """``(norm, fpeak)``: :meth:`worst_mode` without λ (the network norm, Theorem 1;
+        0.0 when D̆ has no eigenvalue), in the return shape of :func:`hinf_tracking.hinfnorm`.
 
         Examples
         --------
@@ -462,6 +449,20 @@ class ModeFamily:
         AB13DD accuracy of the three gains.
         """
         return variation_bound(self.variation_gains(c), r)
+
+    def sup_bound(self, c, r, target=None):
+        """Validated upper bound on ``g(λ)`` over real ``|λ - c| <= r``, second order in r.
+
+        ``_variation.second_order_sup`` (2-3 norms more than :meth:`variation_gains`): a
+        few times the true variation near resonances, where :meth:`variation_bound` is
+        10-10⁴ times too large.  Stops once below `target`; inf when not proven."""
+        gains = self.variation_gains(c)
+        if not np.isfinite(gains[0]):
+            return float("inf")
+        upper, used = second_order_sup(self._problem, np.real(self.matrix(c)), self._F,
+                                       float(r), gains, self._tol, self._polish, target)
+        self._evaluations += used
+        return upper
 
     # -- gradients with respect to F ---------------------------------------------------
     def norm_gradient(self, lam, fpeak=None):

@@ -35,6 +35,11 @@ _NCV_FACTOR = 2            # ARPACK subspace: ncv = factor * k + 1
 _EXTREME_TRIES = ((1e-12, 12), (1e-4, 80))
 #: shifts tried after an exactly zero pivot (each 8 times farther than the last)
 NUDGES = 8
+#: a window that counts cannot prove complete because an eigenvalue sits on
+#: an end, or the count there has a wide margin, has that end moved out by
+#: this share of its width (doubling each time, at most WIDEN_TRIES times)
+WIDEN_SHARE = 1e-3
+WIDEN_TRIES = 3
 
 
 class DenseBlocks:
@@ -318,21 +323,37 @@ class SparseBlock:
     @single_threaded_blas
     def window(self, a, b, max_count):
         """``(values, errors, count, complete, how)`` of the eigenvalues in ``[a, b]``."""
-        if self.can_count:
-            return self._window_factor(a, b, max_count)
-        return matvec_window(self, a, b, max_count)
+        if not self.can_count:
+            return matvec_window(self, a, b, max_count)
+        step = WIDEN_SHARE * max(b - a, 1e-9 * max(1.0, abs(a)))
+        for tries in range(WIDEN_TRIES + 1):
+            try:
+                out, moved = self._window_factor(a, b, max_count, step * 2.0 ** tries)
+            except ParameterError:
+                if tries == 0:
+                    raise
+                break              # the widened window holds too many: keep the last
+            result = out
+            if moved is None or tries == WIDEN_TRIES:
+                break
+            a, b = moved
+        return result
 
     def _count_closed(self, a, b):
         neg_b, zero_b, _, m_b, _ = self.inertia(b)
         neg_a, _, _, m_a, _ = self.inertia(a)
-        return neg_b + zero_b - neg_a, max(m_a, m_b)
+        return neg_b + zero_b - neg_a, m_a, m_b
 
-    def _window_factor(self, a, b, max_count):
+    def _window_factor(self, a, b, max_count, step):
+        """``((values, errors, count, complete, how), moved)``: the window and,
+        when it is not complete, the window with its doubtful ends moved out
+        (:func:`_moved_ends`; None when no end is in doubt)."""
         kappa, n = self.kappa, self.size
-        count, margin = self._count_closed(a, b)
+        count, m_a, m_b = self._count_closed(a, b)
+        margin = max(m_a, m_b)
         how = "inertia count; shift-invert Lanczos + subspace iteration; Kahan bound"
         if count <= 0:
-            return np.empty(0), np.empty(0), 0, True, how
+            return (np.empty(0), np.empty(0), 0, True, how), None
         if count > max_count:
             raise ParameterError(
                 f"eigenvalues_in(a={a!r}, b={b!r}): the window holds {count} "
@@ -363,8 +384,10 @@ class SparseBlock:
             rng = np.random.default_rng(SEED)
             X = np.column_stack([Y, rng.standard_normal((n, 2))])
             X = X[:, :p + 2]
-        lam = 1.0 - theta[inside] / kappa
-        errs = np.full(lam.size, err / kappa + 4.0 * EPS)
+        err_lam = err / kappa + 4.0 * EPS
+        ritz = 1.0 - theta / kappa
+        lam = ritz[inside]
+        errs = np.full(lam.size, err_lam)
         keep = (lam >= a) & (lam <= b)
         lam, errs = lam[keep], errs[keep]
         order = np.argsort(lam)
@@ -372,4 +395,26 @@ class SparseBlock:
         complete = bool(lam.size == count
                         and np.all(lam - errs - margin >= a)
                         and np.all(lam + errs + margin <= b))
-        return lam, errs, count, complete, how
+        moved = None if complete else _moved_ends(ritz, err_lam, a, b, m_a, m_b, step)
+        return (lam, errs, count, complete, how), moved
+
+
+def _moved_ends(ritz, err, a, b, m_a, m_b, step):
+    """The window [a, b] with each doubtful end moved out, or None.
+
+    An end x is in doubt when the margin of its count exceeds `step` (the
+    LDLᵀ without pivoting met growth there) or a Ritz value lies within
+    ``err + margin + step`` of it: the count may have put that eigenvalue on
+    either side, so no window ending at x is provably complete.  Structured
+    graphs (meshes, rings) put eigenvalues on the bisection points of the
+    network-norm search (a mesh of 3,600 followers: a double eigenvalue
+    1.3e-13 from one).  It moves by ``max(step, 2 margin)``: the window still
+    covers [a, b].
+    """
+    out = []
+    for x, m, sign in ((a, m_a, -1.0), (b, m_b, 1.0)):
+        doubt = m > step or bool(np.any(np.abs(ritz - x) <= err + m + step))
+        out.append(x + sign * max(step, 2.0 * m) if doubt else x)
+    if out[0] == a and out[1] == b:
+        return None
+    return out[0], out[1]

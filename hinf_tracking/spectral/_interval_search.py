@@ -18,6 +18,9 @@ __all__ = ["IntervalSearch", "EXACT_RTOL", "BRACKET_SHARE", "MATVEC_WINDOWS_MAX"
            "MATVEC_WINDOW_COUNT", "INF_SETTLE", "INHERIT_DD"]
 
 _LEAF = 16          # intervals with at most this many eigenvalues become windows
+#: an interval expected (from the counts known so far) to hold more than this
+#: many eigenvalues is split without a count of its own
+COUNT_SKIP = 2 * _LEAF
 _SAFETY = 1e-9      # relative allowance in every comparison with `best`
 
 #: a value from eigenvalues known to within an error is called exact when the
@@ -67,6 +70,13 @@ MATVEC_WINDOW_COUNT = 64
 #: the bracket (sup inf) once its ends' modes are unstable too, or once it is
 #: this fraction of the enclosure (only the lower end can lose by this)
 INF_SETTLE = 1e-4
+
+#: the first window (:meth:`IntervalSearch.seed_top`): g on SEED_POINTS points of
+#: the enclosure, about SEED_EIGS eigenvalues around its top, the width set in
+#: at most SEED_TRIES counts
+SEED_POINTS = 65
+SEED_EIGS = 12
+SEED_TRIES = 6
 
 #: a child interval keeps its parent's variation gains while their distance
 #: ``δ`` satisfies ``δ d < INHERIT_DD`` (then the inherited bound is within
@@ -279,6 +289,14 @@ class IntervalSearch:
         self.cost["sup"][1] += 1
         return g_c, var, source
 
+    def _tight_sup(self, a, b):
+        """``ModeFamily.sup_bound`` over [a, b], timed with the sup tests."""
+        t_sup = time.perf_counter()
+        out = self.family.sup_bound(0.5 * (a + b), 0.5 * (b - a),
+                                    target=self.best_low / (1 + _SAFETY))
+        self.cost["sup"][0] += time.perf_counter() - t_sup
+        return out
+
     def examine(self, a, b, parent):
         """Exclude, settle, open a window on, or split the interval [a, b]."""
         # the cheaper of the two exclusion tests first: a count (one
@@ -294,6 +312,13 @@ class IntervalSearch:
                 return
         g_c, var, source = self._sup(a, b, parent)
         sup = g_c + var                            # validated sup of g on [a, b]
+        if not sup * (1 + _SAFETY) < self.best_low \
+                and g_c < self.best_low * (1 + EXACT_RTOL):
+            # the first-order bound does not exclude the interval, though g(c)
+            # is below what is proven: the second-order bound may (near a
+            # resonance it is 10-10⁴ times sharper)
+            sup = min(sup, self._tight_sup(a, b))
+            var = sup - g_c
         if np.isfinite(sup) and sup * (1 + _SAFETY) < self.best_low:
             self.excluded.append((a, b))
             return
@@ -305,16 +330,25 @@ class IntervalSearch:
             # known to within an error)
             self.within.append((a, b, sup))
             return
+        if not counted and self.src.can_count and self.src.estimate(a, b) > COUNT_SKIP:
+            # a count would only say "split" (it holds far more than a window):
+            # split without the factorisation
+            self._split(a, b, sup, source)
+            return
         if not counted:
             count = self._count(a, b)
             if count == 0:
                 self.excluded.append((a, b))
                 return
         if not self._settle(a, b, count, g_c, var, sup, source):
-            c = 0.5 * (a + b)
-            key = -sup if np.isfinite(sup) else -np.inf
-            heapq.heappush(self.heap, (key, a, c, source))
-            heapq.heappush(self.heap, (key, c, b, source))
+            self._split(a, b, sup, source)
+
+    def _split(self, a, b, sup, source):
+        """Both halves of [a, b] onto the heap, keyed by the parent's sup."""
+        c = 0.5 * (a + b)
+        key = -sup if np.isfinite(sup) else -np.inf
+        heapq.heappush(self.heap, (key, a, c, source))
+        heapq.heappush(self.heap, (key, c, b, source))
 
     def _settle(self, a, b, count, g_c, var, sup, source):
         """Whether [a, b] is done without a split: an interval that no count can
@@ -348,32 +382,67 @@ class IntervalSearch:
             # further (its width is at least g(c) - lower, which only an
             # eigenvalue found here can shrink): keep it in the bracket, after
             # looking for eigenvalues where g exceeds what is known
-            self.revisit.append((a, b, sup, source))
+            self.revisit.append((a, b, sup, source, best_low))
             if sup > best_low * (1 + self.rtol):
                 self.to_search.append((a, b, sup, g_c))
             return True
         return False
 
     # -- the whole search ---------------------------------------------------------------
+    def seed_top(self):
+        """Raise the lower end first with the eigenvalues nearest the top of g.
+
+        g on :data:`SEED_POINTS` points of the enclosure; when it peaks inside,
+        one window around the top point (about :data:`SEED_EIGS` eigenvalues,
+        its width set by counts; without counts, the width of that many
+        eigenvalues spread evenly).  Best-first by sup, the search would
+        otherwise count and split the whole hump before its first window;
+        with the lower end near the top, the second-order bound excludes most
+        of the hump without counts.  Only the lower end can change.
+        """
+        grid = np.linspace(self.lo, self.hi, SEED_POINTS)
+        g = self.family.curve(grid)[0]
+        g = np.where(np.isfinite(g), g, -np.inf)
+        k = int(np.argmax(g))
+        if k in (0, grid.size - 1) or not g[k] > self.best:
+            return
+        c = grid[k]
+        total = self.src.count(self.lo, self.hi) if self.src.can_count else None
+        total = max(total or self.family.problem.n_followers, 1)
+        half = 0.5 * SEED_EIGS * (self.hi - self.lo) / total
+        for _ in range(SEED_TRIES if self.src.can_count else 0):
+            n = self._count(c - half, c + half)
+            if n > 4 * SEED_EIGS:
+                half *= 0.5
+            elif n < SEED_EIGS // 4:
+                half *= 2.0
+            else:
+                break
+        max_count = None if self.src.can_count else MATVEC_WINDOW_COUNT
+        vals, errs, complete = self.src.window(c - half, c + half, max_count=max_count)
+        self.windows.append((c - half, c + half, int(vals.size), bool(complete)))
+        self.improve(vals, errs, None)
+
     def run(self, max_intervals, bar, deadline=None):
         """Examine intervals, most promising first, until none is open, the
         budget is spent or ``time.perf_counter()`` passes `deadline` (then
         ``timed_out`` is True); then search the humps of g by Lanczos windows
         (no counts: they can only raise the lower end).
 
-        When the windows raise the lower end, the intervals settled below it
-        (``revisit``: settled because splitting could not sharpen the bracket
-        *relative to the lower end then*) are examined again: some are now
+        When the lower end has risen past the one an interval in ``revisit``
+        was settled under (settled because splitting could not sharpen the
+        bracket *relative to the lower end then*; each entry ``(a, b, sup,
+        source, lower end then)``), it is examined again: some are now
         excluded or within EXACT_RTOL of it, others must be split, and their
-        humps searched, until the lower end stops rising or
+        humps searched, until no entry is stale or
         :data:`MATVEC_WINDOWS_MAX` windows have been searched.
         """
         self.timed_out = False
+        self.seed_top()
         while True:
             self._examine_open(max_intervals, bar, deadline)
             if self.timed_out:
                 break
-            before = self.best_low
             fresh = [w for w in _search_windows(self.to_search, self.best_low)
                      if w not in self.searched][:MATVEC_WINDOWS_MAX - len(self.searched)]
             self.to_search = []
@@ -382,12 +451,12 @@ class IntervalSearch:
                 vals, errs, _ = self.src.window(a, b, max_count=MATVEC_WINDOW_COUNT)
                 self.windows.append((a, b, int(vals.size), False))
                 self.improve(vals, errs, None)
-            if not (self.revisit_settled and self.best_low > before and self.revisit) \
-                    or self.examined >= max_intervals:
+            stale = [iv for iv in self.revisit if iv[4] < self.best_low]
+            if not (self.revisit_settled and stale) or self.examined >= max_intervals:
                 break
-            for a, b, sup, source in self.revisit:
+            for a, b, sup, source, _ in stale:
                 heapq.heappush(self.heap, (-sup, a, b, source))
-            self.revisit = []
+            self.revisit = [iv for iv in self.revisit if not iv[4] < self.best_low]
         bar.close()
 
     def _examine_open(self, max_intervals, bar, deadline):
@@ -424,5 +493,5 @@ class IntervalSearch:
         # when the budget or the deadline is spent
         leftover = [-key for key, _, _, _ in self.heap]
         upper = max([best] + highs + [s_ for _, _, s_ in self.settled + self.within]
-                    + [s_ for _, _, s_, _ in self.revisit] + leftover)
+                    + [iv[2] for iv in self.revisit] + leftover)
         return False, self.best_low, upper

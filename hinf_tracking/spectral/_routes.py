@@ -22,9 +22,7 @@ Each route gets a predicted cost in seconds *for this gain and graph*
 * a **pilot** first: estimates of λ_min and λ_max (a few Lanczos steps,
   ARPACK), g at :data:`PILOT_POINTS` points between them (those norms are
   cached in the family and reused by the search) and the measured time of
-  one mode norm, ``t_mode``.  It says whether g peaks inside the spectrum
-  and how many eigenvalues lie in its hump (``{λ : g(λ) >= max(g(λ_min),
-  g(λ_max))}``, the eigenvalues taken as evenly spread);
+  one mode norm, ``t_mode``.  It says whether g peaks inside the spectrum;
 * dense: ``Σ_c c_eig(n_c) n_c³`` (``c_banded n_c²`` for banded components)
   plus ``N t_mode`` (every distinct mode), with ``c_eig`` and ``c_banded``
   measured once per process by timing a small ``eigvalsh`` and
@@ -35,9 +33,9 @@ Each route gets a predicted cost in seconds *for this gain and graph*
 * factor: ``flops`` of one factorisation (from the symbolic analysis, the
   numbers the oracle's admission test compares with ``flop_budget``) times
   ``c_flop`` (measured once per process on a small 2-D grid), times the
-  factorisations the search needs (:data:`FACTOR_END_COUNTS`, plus
-  :data:`FACTOR_COUNTS_PER_EIGENVALUE` per hump eigenvalue), plus the norms
-  (:data:`FACTOR_END_NORMS` plus 1.5 per hump eigenvalue);
+  factorisations the search needs (:data:`FACTOR_END_COUNTS`, or
+  :data:`FACTOR_INTERIOR_COUNTS` when g peaks inside), plus the norms
+  (:data:`FACTOR_END_NORMS`, or :data:`FACTOR_INTERIOR_NORMS`);
 * matvec: :data:`MATVEC_END_NORMS` norms and :data:`MATVEC_PRODUCTS`
   products with D̆ (timed on D̆) when g peaks at an end; inf (cannot be
   exact) when it peaks inside, unless it is the only route.
@@ -64,7 +62,7 @@ from ..core.topology import BANDED_EIG_MAX_BANDWIDTH
 __all__ = ["RouteCost", "RoutePlan", "plan_routes", "machine_constants", "eig_seconds",
            "PILOT_POINTS", "EIG_PROBE", "EIG_EXPONENT",
            "DEADLINE_SHARE", "FACTOR_END_NORMS", "MATVEC_END_NORMS", "FACTOR_END_COUNTS",
-           "FACTOR_COUNTS_PER_EIGENVALUE", "MATVEC_PRODUCTS"]
+           "FACTOR_INTERIOR_COUNTS", "FACTOR_INTERIOR_NORMS", "MATVEC_PRODUCTS"]
 
 #: points of the pilot's look at g (ends included)
 PILOT_POINTS = 33
@@ -77,8 +75,12 @@ FACTOR_END_NORMS = 300
 MATVEC_END_NORMS = 1200
 #: factorisations of the factor route when g peaks at an end (measured 12-31)
 FACTOR_END_COUNTS = 20
-#: factorisations per eigenvalue of the hump (counts and shift-invert windows)
-FACTOR_COUNTS_PER_EIGENVALUE = 0.5
+#: when it peaks inside: counts and shift-invert windows (measured 10-30 on
+#: meshes of 10⁴-10⁵ followers, after the first window at the top of g and
+#: with the second-order bound; they no longer grow with the hump)
+FACTOR_INTERIOR_COUNTS = 40
+#: and the norms then (measured 760-1,300)
+FACTOR_INTERIOR_NORMS = 1500
 #: products with D̆ of the matvec route (extremes and end windows)
 MATVEC_PRODUCTS = 4000
 
@@ -221,7 +223,7 @@ def _dense_fits(spec):
 
 
 def _pilot(family):
-    """``(interior, hump fraction, t_mode)`` from g at PILOT_POINTS points."""
+    """``(interior, t_mode)`` from g at PILOT_POINTS points."""
     D = family.problem.D_breve
     ends = []
     for which in ("SA", "LA"):
@@ -232,7 +234,7 @@ def _pilot(family):
             ends.append(float(exc.eigenvalues[0]) if len(exc.eigenvalues) else np.nan)
     lo, hi = ends
     if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):   # pragma: no cover
-        return True, 1.0, np.nan
+        return True, np.nan
     grid = np.linspace(lo, hi, PILOT_POINTS)
     t0 = time.perf_counter()
     evals0 = family.evaluations
@@ -240,13 +242,12 @@ def _pilot(family):
     used = family.evaluations - evals0
     t_mode = (time.perf_counter() - t0) / used if used else np.nan
     if not np.any(np.isfinite(g)):
-        return True, 1.0, t_mode
+        return True, t_mode
     end = max(g[0], g[-1])
     k = int(np.argmax(np.where(np.isfinite(g), g, -np.inf)))
     # an unstable mode inside the spectrum also needs counts (or every eigenvalue)
     interior = bool(not np.all(np.isfinite(g)) or (0 < k < g.size - 1 and g[k] > end))
-    hump = float(np.mean(~(g < end))) if interior else 0.0
-    return interior, hump, t_mode
+    return interior, t_mode
 
 
 def _dense_cost(problem, spec, const, t_mode):
@@ -266,9 +267,8 @@ def _dense_cost(problem, spec, const, t_mode):
                                    f"{problem.n_followers} modes x {t_mode:.2g} s")
 
 
-def _sparse_cost(problem, spec, const, t_mode, interior, hump):
+def _sparse_cost(problem, spec, const, t_mode, interior):
     """Predicted seconds of the oracle's route (``spec.route``)."""
-    hump_eigs = hump * problem.n_followers
     if spec.route == "matvec":
         if interior:
             return np.inf, ("no counts: g peaks inside the spectrum (or a mode is not "
@@ -279,8 +279,8 @@ def _sparse_cost(problem, spec, const, t_mode, interior, hump):
         return (MATVEC_END_NORMS * t_mode + MATVEC_PRODUCTS * t_mv,
                 f"{MATVEC_END_NORMS} modes x {t_mode:.2g} s + {MATVEC_PRODUCTS} products "
                 f"x {t_mv:.2g} s")
-    n_norms = FACTOR_END_NORMS + 1.5 * hump_eigs
-    counts = FACTOR_END_COUNTS + FACTOR_COUNTS_PER_EIGENVALUE * hump_eigs
+    n_norms = FACTOR_INTERIOR_NORMS if interior else FACTOR_END_NORMS
+    counts = FACTOR_INTERIOR_COUNTS if interior else FACTOR_END_COUNTS
     flops = 0.0
     for blk in spec.blocks:
         if blk.route == "dense":
@@ -313,12 +313,12 @@ def plan_routes(family):
         costs = {"dense": RouteCost("dense", np.inf, note=why),
                  spec.route: RouteCost(spec.route, np.nan, note="the only admissible route")}
         return RoutePlan((spec.route,), costs, None, None, time.perf_counter() - t0)
-    interior, hump, t_mode = _pilot(family)
+    interior, t_mode = _pilot(family)
     if not np.isfinite(t_mode):
         t_mode = 3e-4                  # pragma: no cover  (no stable mode in the pilot)
     const = machine_constants(factor=spec.route != "matvec")
     dense, dense_note = _dense_cost(problem, spec, const, t_mode)
-    sparse, sparse_note = _sparse_cost(problem, spec, const, t_mode, interior, hump)
+    sparse, sparse_note = _sparse_cost(problem, spec, const, t_mode, interior)
     costs = {"dense": RouteCost("dense", dense, note=f"{why}; {dense_note}"),
              spec.route: RouteCost(spec.route, sparse, note=sparse_note)}
     if dense <= sparse:

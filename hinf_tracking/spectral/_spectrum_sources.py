@@ -30,6 +30,8 @@ class _KnownSpectrum:
     def count(self, a, b):
         return int(np.searchsorted(self.ev, b, "right") - np.searchsorted(self.ev, a, "left"))
 
+    estimate = count
+
     def window(self, a, b, max_count=None):
         lo, hi = np.searchsorted(self.ev, a, "left"), np.searchsorted(self.ev, b, "right")
         vals = self.ev[lo:hi]
@@ -76,6 +78,21 @@ class _OracleSpectrum:
         if x not in self._below:
             self._below[x] = self.spec.inertia(x)
         return self._below[x]
+
+    def estimate(self, a, b):
+        """Expected count in [a, b] from the counts already known (no new
+        factorisation): the count between the nearest counted points around
+        it, times its share of their distance; inf when no counted point lies
+        on one side (the enclosure's ends count as counted)."""
+        pts = sorted(self._below)
+        left = [x for x in pts if x <= a]
+        right = [x for x in pts if x >= b]
+        x0, n0 = (left[-1], self._below[left[-1]].negative) if left else (self.lo, 0)
+        if not right:
+            return float("inf")
+        x1 = right[0]
+        n1 = self._below[x1].negative + self._below[x1].zero
+        return (n1 - n0) * (b - a) / max(x1 - x0, b - a)
 
     def count(self, a, b):
         """Eigenvalues in [a, b] (as BreveSpectrum.count_in, each end factorised once)."""
