@@ -302,3 +302,47 @@ def test_mesh_interior_peak_on_the_factor_route_is_exact():
     res = network_norm(ht.ModeFamily(prob, F), spec)
     assert res.exact and res.value == pytest.approx(ref, rel=1e-9)
     assert res.lam == pytest.approx(lam, abs=1e-9)
+
+
+def test_erdos_renyi_interior_peak_on_the_factor_route_agrees_with_dense():
+    # an expander on the factor route: its windows can hold an unconverged Ritz
+    # value besides the counted eigenvalues (at 3,050 followers the bracket
+    # stayed [19.3413, 73.6] before the count best-converged pairs were taken)
+    from hinf_tracking.spectral.spectrum import BreveSpectrum
+
+    prob, F = hump_problem(erdos_renyi_adjacency(1200, 6.0, 0.01, seed=1))
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=100,
+                         progress=False)
+    assert spec.route == "factor"
+    lam, ref, _ = ht.ModeFamily(prob, F).worst_mode()
+    assert prob.eigenvalues[0] < lam < prob.eigenvalues[-1]
+    res = network_norm(ht.ModeFamily(prob, F), spec)
+    assert res.exact and res.value == pytest.approx(ref, rel=1e-9)
+
+
+def test_a_window_with_an_unconverged_ritz_value_keeps_the_counted_best(monkeypatch):
+    # Rayleigh-Ritz can leave one more Ritz value inside a window than the
+    # count (an unconverged vector, residual ~1e-2 on an expander of 3,050
+    # followers); the count best-converged pairs give Kahan's bound, not all
+    from hinf_tracking.spectral import _blocks
+    from hinf_tracking.spectral.spectrum import BreveSpectrum
+
+    adj, ev = mesh(12, 13, seed=5)
+    prob, _ = hump_problem(adj, lam_min=ev[0])
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=50,
+                         progress=False)
+    a, b = 0.5 * (ev[60] + ev[61]), 0.5 * (ev[66] + ev[67])
+    real = _blocks.rayleigh_ritz
+
+    def with_a_spurious_pair(mat, X, norm_a):
+        theta, V, R, slack = real(mat, X, norm_a)
+        mid = prob.kappa * (1.0 - 0.5 * (a + b))          # the window's centre, in M
+        junk = np.full((R.shape[0], 1), 1e-2 / np.sqrt(R.shape[0]))
+        return (np.append(theta, mid), np.column_stack([V, V[:, :1]]),
+                np.column_stack([R, junk]), slack)
+
+    monkeypatch.setattr(_blocks, "rayleigh_ritz", with_a_spurious_pair)
+    w = spec.eigenvalues_in(a, b)
+    assert w.count == 6 and w.complete
+    np.testing.assert_allclose(w.values, ev[61:67], atol=1e-10)
+    assert np.all(w.errors < 1e-9)

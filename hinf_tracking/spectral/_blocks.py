@@ -373,6 +373,12 @@ class SparseBlock:
         for _ in range(30):
             theta, V, R, slack = rayleigh_ritz(self.M, X, self.norm_m)
             inside = np.flatnonzero(np.abs(theta - centre) <= half)
+            if inside.size > count:
+                # more Ritz values than eigenvalues: the count best converged
+                # (Kahan's bound holds for any subset of Ritz pairs, and the
+                # count says these account for every eigenvalue of [a, b])
+                res = np.linalg.norm(R[:, inside], axis=0)
+                inside = np.sort(inside[np.argsort(res, kind="stable")[:count]])
             err = kahan_bound(R, inside, slack)
             if inside.size >= count and (err <= 1e-11 * max(1.0, self.norm_m)
                                          or err >= 0.5 * best):
