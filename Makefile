@@ -28,8 +28,13 @@ $(VENV)/.installed-docs: setup.cfg pyproject.toml | $(BIN)/python
 demo: $(VENV)/.installed
 	$(BIN)/hinf-tracking example --out $(OUT)
 
+# pytest-xdist: one worker per core (at most 4), one BLAS thread per worker
+# (two workers with two OpenBLAS threads each on two cores were 10% slower)
+JOBS ?= $(shell $(PYTHON) -c "import os; print(min(4, os.cpu_count() or 1))")
+
 test: $(VENV)/.installed-test
-	MPLBACKEND=Agg $(BIN)/python -m pytest
+	MPLBACKEND=Agg OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 \
+	  $(BIN)/python -m pytest -n $(JOBS) --dist worksteal
 
 # the slow-marked tests (each has a faster test of the same behaviour in make test)
 test-slow: $(VENV)/.installed-test

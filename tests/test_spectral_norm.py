@@ -170,7 +170,8 @@ def test_matvec_interior_maximum_is_an_honest_bracket():
     ref = float(np.max(norms))
     spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=100,
                          route="matvec", progress=False)
-    res = network_norm(ht.ModeFamily(prob, F), spec)
+    # (the default budget of 20,000 intervals ends the same way, in 5x the time)
+    res = network_norm(ht.ModeFamily(prob, F), spec, max_intervals=3000)
     assert res.kind == "bracket" and not res.exact
     assert res.lower <= ref * (1 + 1e-9) and ref <= res.upper
     assert res.lower > max(norms[0], norms[-1])     # an interior eigenvalue was found
