@@ -38,15 +38,19 @@ from common import F_PAPER, HERE, ROOT, ht, machine, problem_on
 
 sys.path.insert(0, os.path.join(ROOT, "tests"))
 
-#: (graph, followers or mesh side, gain, guard seconds) of the full run.  The
-#: interior-peak mesh of 10⁵ followers (side 316) is not run: D̆ does not fit
-#: densely, and the factor route alone took 196 s for a 1e-3 bracket at side
-#: 150 (issue 19, item 2); side 150 stands in for it
-FULL = [("mesh", 100, "interior", 900), ("mesh", 150, "interior", 900),
-        ("er", 10_000, "interior", 900),
-        ("mesh", 100, "end", 600), ("mesh", 316, "end", 600), ("er", 10_000, "end", 600)]
+#: (graph, followers or mesh side, gain, guard seconds) of the full run: the
+#: issue's table (mesh 10⁵, Erdős–Rényi 10⁴ and 10⁵, random geometric 10⁵),
+#: interior and end peaks, and the mesh and ER of 10⁴ of the run before
+FULL = [("mesh", 100, "interior", 900), ("mesh", 316, "interior", 900),
+        ("er", 10_000, "interior", 900), ("er", 100_000, "interior", 400),
+        ("rgg", 100_000, "interior", 600),
+        ("mesh", 100, "end", 600), ("mesh", 316, "end", 600), ("er", 10_000, "end", 600),
+        ("er", 100_000, "end", 600), ("rgg", 100_000, "end", 600)]
 QUICK = [("mesh", 60, "interior", 120), ("er", 3050, "interior", 120),
+         ("rgg", 3050, "interior", 120),
          ("mesh", 60, "end", 120), ("er", 3050, "end", 120)]
+#: no dense reference above this many followers (every eigenvalue does not fit)
+REFERENCE_MAX = 20_000
 #: the rule before issue 19 is not run past this many seconds (a bracket then)
 OLD_BUDGET_S = 300.0
 
@@ -55,10 +59,12 @@ def _graph(graph, size, seed=1):
     """``(adjacency, closed-form eigenvalues or None)``."""
     from test_spectral_routes import mesh
 
-    from hinf_tracking.core.graphs import erdos_renyi_adjacency
+    from hinf_tracking.core.graphs import erdos_renyi_adjacency, random_geometric_adjacency
 
     if graph == "mesh":
         return mesh(size, size, seed)
+    if graph == "rgg":
+        return random_geometric_adjacency(size, 6.0, 0.01, seed=seed), None
     return erdos_renyi_adjacency(size, 6.0, 0.01, seed=seed), None
 
 
@@ -113,14 +119,18 @@ def case(graph, size, gain, old=True):
         k = int(np.argmax(norms))
         ref, lam, how = float(norms[k]), float(unique[k]), "closed form"
         lo, hi = float(ev[0]), float(ev[-1])
-    else:
+    elif prob.n_followers <= REFERENCE_MAX:
         lam, ref, _ = fam.worst_mode()
         lo, hi = float(prob.eigenvalues[0]), float(prob.eigenvalues[-1])
         how = "dense"
+    else:                                   # no reference: the enclosure says where λ lies
+        lam, ref, how = rep.lam, float("nan"), "none (too large for dense)"
+        ends = prob.spectrum.extremes()
+        lo, hi = float(ends[0].value), float(ends[1].value)
     out.update({"ref": ref, "ref_lam": float(lam), "ref_how": how,
                 "ref_s": time.perf_counter() - t0,
                 "interior": bool(lo < lam < hi), "lambda_range": [lo, hi]})
-    out["rel_error"] = abs(rep.lower - ref) / ref if rep.exact else None
+    out["rel_error"] = abs(rep.lower - ref) / ref if rep.exact and np.isfinite(ref) else None
     return out
 
 
@@ -157,6 +167,14 @@ def _fmt_s(x, inf="inf"):
     return inf if np.isinf(x) else f"{x:.2f} s"
 
 
+def _kind(a):
+    """"exact", or the bracket and its relative width."""
+    if a["kind"] == "exact":
+        return "exact"
+    width = (a["upper"] - a["lower"]) / a["lower"] if a["lower"] > 0 else float("inf")
+    return f"bracket [{a['lower']:.6g}, {a['upper']:.6g}], {width:.1e} wide"
+
+
 def render(rows, when, where):
     """The README block of a run."""
     head = (f"**Run of {when}** on `{where}` (`benchmarks/bench_interior.py`).\n\n"
@@ -174,6 +192,7 @@ def render(rows, when, where):
                          "| — | — |")
             continue
         a, o = r["auto"], r.get("old")
+        ref = r["ref"] if r["ref"] is not None else float("nan")
         pred = a["predicted"]
         sparse = [v for k, v in pred.items() if k != "dense"]
         pred_s = (f"{_fmt_s(pred.get('dense'), 'does not fit')} / "
@@ -187,9 +206,9 @@ def render(rows, when, where):
         lines.append(
             f"| {r['graph']} | {r['followers']:,} | {r['gain']} | "
             f"{'yes' if r['interior'] else 'no'} ({r['ref_lam']:.4f}) | {a['route']} "
-            f"({a['kind']}) | {r['auto_s']:.2f} s | {pred_s} | {r.get('old_route', '—')}: "
-            f"{before} | {_fmt_s(r.get('old_s'))} | {ratio:.2f}x | {r['ref_how']} "
-            f"{r['ref']:.10g} | {err} |")
+            f"({_kind(a)}) | {r['auto_s']:.2f} s | {pred_s} | {r.get('old_route', '—')}: "
+            f"{before} | {_fmt_s(r.get('old_s'))} | {ratio:.2f}x | {r['ref_how']}"
+            f"{f' {ref:.10g}' if np.isfinite(ref) else ''} | {err} |")
     return "\n".join(lines)
 
 

@@ -218,7 +218,7 @@ def test_property_second_order_bound_holds_and_is_sharper(data):
     r = share / d
     upper = fam.sup_bound(c, r)
     first_order = g + fam.variation_bound(c, r)
-    assert g <= upper <= first_order * (1 + 1e-9)
+    assert g <= upper <= first_order * (1 + 2e-8)     # both carry AB13DD allowances
     samples = [_mode_norm(fam, x) for x in np.linspace(c - r, c + r, 41)]
     assert np.all(np.isfinite(samples))         # small gain: every mode there is stable
     assert max(samples) <= upper * (1 + 1e-9)
@@ -243,3 +243,18 @@ def test_second_order_bound_is_sharp_near_a_resonance():
         new = fam.sup_bound(c, r) - g
         assert true <= new * (1 + 1e-6) and new <= 3.0 * true
         assert old >= 10.0 * true
+
+
+def test_second_order_bound_stops_at_a_target_and_is_inf_when_not_proven():
+    fam = ht.ModeFamily(ht.paper_example(), ht.PAPER_PRINTED["F"])
+    g, a, b, d = fam.variation_gains(0.5)
+    r = 0.1 / d
+    before = fam.evaluations
+    full = fam.sup_bound(0.5, r)
+    assert fam.evaluations - before == 3                  # ±r and K2
+    before = fam.evaluations
+    early = fam.sup_bound(0.5, r, target=2.0 * full)
+    assert fam.evaluations - before == 2 and full <= early < 2.0 * full
+    assert fam.sup_bound(0.5, 1.0 / d) == np.inf           # r d = 1: small gain fails
+    unstable = fam.with_gain(0.0 * fam.F)
+    assert unstable.sup_bound(0.5, 1e-3) == np.inf

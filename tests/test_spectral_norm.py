@@ -182,7 +182,7 @@ def test_matvec_interior_maximum_is_an_honest_bracket():
 
 
 def test_search_windows_one_per_hump_highest_first():
-    from hinf_tracking.spectral._interval_search import _search_windows
+    from hinf_tracking.spectral._humps import search_windows as _search_windows
 
     g = [1.0, 2.0, 5.0, 4.5, 1.0, 3.0, 8.0, 7.0, 3.0]
     ivs = [(k, k + 1, gk * 1.01, gk) for k, gk in enumerate(g)]

@@ -220,6 +220,7 @@ def test_intervals_settled_below_a_raised_lower_end_are_revisited(revisit, monke
     from hinf_tracking.spectral._interval_search import IntervalSearch
 
     monkeypatch.setattr(IntervalSearch, "revisit_settled", revisit)
+    monkeypatch.setattr(IntervalSearch, "seed_top", lambda self: None)   # (it would find 0.524)
     fam = _small_hump_family()
     top = 0.524
     search = IntervalSearch(fam, _Known([0.0, top, 1.0]), 1e-6)
@@ -346,3 +347,23 @@ def test_a_window_with_an_unconverged_ritz_value_keeps_the_counted_best(monkeypa
     assert w.count == 6 and w.complete
     np.testing.assert_allclose(w.values, ev[61:67], atol=1e-10)
     assert np.all(w.errors < 1e-9)
+
+
+def test_count_estimates_start_from_the_enclosure():
+    # before any count, the enclosure's ends stand for counted points (no
+    # eigenvalue below lo or above hi): every interval has a finite estimate,
+    # so none is split for ever without a count
+    from hinf_tracking.spectral import _spectrum_sources
+    from hinf_tracking.spectral.spectrum import BreveSpectrum
+
+    adj, ev = mesh(12, 13, seed=5)
+    prob, _ = hump_problem(adj, lam_min=ev[0])
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=50,
+                         progress=False)
+    src = _spectrum_sources.spectrum_source(prob, spec)
+    lo, hi = src.enclosure()[:2]
+    right = (lo + 0.9 * (hi - lo), hi)
+    assert src.estimate(*right) == pytest.approx(ev.size * 0.1)
+    src.count(lo + 0.4 * (hi - lo), lo + 0.5 * (hi - lo))            # two counted points
+    below = int(np.sum(ev < lo + 0.5 * (hi - lo)))
+    assert src.estimate(*right) == pytest.approx((ev.size - below) * 0.1 / 0.5)

@@ -45,12 +45,16 @@ def woodbury_gains(problem, A0, F, tol, polish):
         A0 must be stable (not checked).
     """
     def norm(B, C):
-        D = np.zeros((C.shape[0], B.shape[1]))
-        return hinfnorm_abcd(A0, B, C, D, problem.dt, tol, check_stability=False,
-                             polish=polish)[0]
+        return _strict_norm(A0, B, C, problem.dt, tol, polish)
 
     return (norm(F, problem.C), norm(problem.B_hat_w, problem.C_tilde),
             norm(F, problem.C_tilde))
+
+
+def _strict_norm(A, B, C, dt, tol, polish):
+    """The exact H∞ norm of ``(A, B, C, 0)``, A stable (not checked)."""
+    D = np.zeros((C.shape[0], B.shape[1]))
+    return hinfnorm_abcd(A, B, C, D, dt, tol, check_stability=False, polish=polish)[0]
 
 
 def variation_bound(gains, r):
@@ -94,7 +98,7 @@ def second_order_sup(problem, A0, F, r, gains, tol, polish, target=None):
     first-order term is resolved in frequency and direction: near a
     resonance, where ``a b`` is tens to thousands of times the slope of g,
     it stays within a few times the true variation (issue 19).  Every norm
-    carries the allowance GAIN_ALLOWANCE; ``K2``'s norm is computed only when
+    carries the allowance ``max(GAIN_ALLOWANCE, 2 tol)``; ``K2``'s norm is computed only when
     the bound without it does not reach below `target`.
 
     Parameters
@@ -121,7 +125,7 @@ def second_order_sup(problem, A0, F, r, gains, tol, polish, target=None):
         H∞ norms computed (2 or 3).
     """
     g, a, b, d = gains
-    grow = 1.0 + GAIN_ALLOWANCE
+    grow = 1.0 + max(GAIN_ALLOWANCE, 2.0 * tol)
     a, b, d = a * grow, b * grow, d * grow
     if not (np.isfinite(g) and np.isfinite(a) and np.isfinite(b) and r * d < 1.0):
         return float("inf"), 0
@@ -130,9 +134,7 @@ def second_order_sup(problem, A0, F, r, gains, tol, polish, target=None):
     Z, FC = np.zeros((n, n)), F @ Ct
 
     def norm(A, B, Cm):
-        D = np.zeros((Cm.shape[0], B.shape[1]))
-        return hinfnorm_abcd(A, B, Cm, D, problem.dt, tol, check_stability=False,
-                             polish=polish)[0] * grow
+        return _strict_norm(A, B, Cm, problem.dt, tol, polish) * grow
 
     # G_c + s K: x1 driven by w, x2 by C̃ x1 through F, e = C x1 + s C x2
     A2 = np.block([[A0, Z], [FC, A0]])

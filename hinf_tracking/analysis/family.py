@@ -457,8 +457,6 @@ class ModeFamily:
         few times the true variation near resonances, where :meth:`variation_bound` is
         10-10⁴ times too large.  Stops once below `target`; inf when not proven."""
         gains = self.variation_gains(c)
-        if not np.isfinite(gains[0]):
-            return float("inf")
         upper, used = second_order_sup(self._problem, np.real(self.matrix(c)), self._F,
                                        float(r), gains, self._tol, self._polish, target)
         self._evaluations += used

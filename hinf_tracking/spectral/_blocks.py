@@ -326,6 +326,7 @@ class SparseBlock:
         if not self.can_count:
             return matvec_window(self, a, b, max_count)
         step = WIDEN_SHARE * max(b - a, 1e-9 * max(1.0, abs(a)))
+        asked = (a, b)
         for tries in range(WIDEN_TRIES + 1):
             try:
                 out, moved = self._window_factor(a, b, max_count, step * 2.0 ** tries)
@@ -333,10 +334,13 @@ class SparseBlock:
                 if tries == 0:
                     raise
                 break              # the widened window holds too many: keep the last
-            result = out
+            result, used = out, (a, b)
             if moved is None or tries == WIDEN_TRIES:
                 break
             a, b = moved
+        if used != asked:          # count and values are those of the wider window
+            result = result[:4] + (f"{result[4]}; widened to [{used[0]!r}, {used[1]!r}] "
+                                   "(an end on an eigenvalue or a wide count margin)",)
         return result
 
     def _count_closed(self, a, b):
@@ -414,8 +418,11 @@ def _moved_ends(ritz, err, a, b, m_a, m_b, step):
     either side, so no window ending at x is provably complete.  Structured
     graphs (meshes, rings) put eigenvalues on the bisection points of the
     network-norm search (a mesh of 3,600 followers: a double eigenvalue
-    1.3e-13 from one).  It moves by ``max(step, 2 margin)``: the window still
-    covers [a, b].
+    1.3e-13 from one).  It moves by ``max(step, 2 margin)``, at least the
+    margin: the eigenvalues that the neighbour's count (which shares the end
+    x and its inertia) may have put on this side of x lie within the margin
+    of x, so inside the wider window, whose own completeness is proven at its
+    new ends as for any window.
     """
     out = []
     for x, m, sign in ((a, m_a, -1.0), (b, m_b, 1.0)):

@@ -14,8 +14,12 @@ import time
 
 import numpy as np
 
+from ..exceptions import ParameterError
+from ._humps import MATVEC_WINDOW_COUNT, MATVEC_WINDOWS_MAX, search_windows
+
 __all__ = ["IntervalSearch", "EXACT_RTOL", "BRACKET_SHARE", "MATVEC_WINDOWS_MAX",
-           "MATVEC_WINDOW_COUNT", "INF_SETTLE", "INHERIT_DD"]
+           "MATVEC_WINDOW_COUNT", "INF_SETTLE", "INHERIT_DD", "COUNT_SKIP", "SEED_POINTS",
+           "SEED_EIGS", "SEED_TRIES"]
 
 _LEAF = 16          # intervals with at most this many eigenvalues become windows
 #: an interval expected (from the counts known so far) to hold more than this
@@ -59,12 +63,6 @@ def _variation_from(family, c, v, e):
 #: it further cannot narrow the bracket below Δ unless eigenvalues are found)
 BRACKET_SHARE = 0.1
 
-#: without counts, at most this many humps of g are searched by Lanczos
-#: windows after the interval search (each a filtered Lanczos run over D̆; they
-#: can only raise the lower end); every window without counts asks for at most
-#: MATVEC_WINDOW_COUNT eigenvalues (memory: that many vectors of length N)
-MATVEC_WINDOWS_MAX = 16
-MATVEC_WINDOW_COUNT = 64
 
 #: without counts, an interval whose centre has an unstable mode is left in
 #: the bracket (sup inf) once its ends' modes are unstable too, or once it is
@@ -95,48 +93,6 @@ def _inherited_bound(family, source, c, r):
     if not abs(c - source) * d < INHERIT_DD:
         return float("inf"), c
     return _variation_from(family, source, c, r), source
-
-
-def _search_windows(intervals, lower):
-    """The windows searched for eigenvalues on a route without counts, from
-    the settled intervals ``(a, b, sup, g(c))`` whose sup exceeds the lower end.
-
-    Each local maximum of g(c) along contiguous intervals is a hump of g;
-    the stretch around it where the sup stays at least halfway from `lower`
-    to the hump's g (and g keeps falling away from the top) becomes one
-    window: an eigenvalue there raises the lower end the most.  At most
-    :data:`MATVEC_WINDOWS_MAX` windows, highest hump first.
-    """
-    if not intervals:
-        return []
-    intervals = sorted(intervals)
-    groups, cur = [], [intervals[0]]
-    for iv in intervals[1:]:
-        if iv[0] <= cur[-1][1]:
-            cur.append(iv)
-        else:
-            groups.append(cur)
-            cur = [iv]
-    groups.append(cur)
-    out = []
-    for grp in groups:
-        gs = np.array([x[3] for x in grp])
-        sups = np.array([x[2] for x in grp])
-        m = len(grp)
-        for k in range(m):
-            if (k > 0 and gs[k - 1] >= gs[k]) or (k + 1 < m and gs[k + 1] > gs[k]):
-                continue                          # not a local maximum of g(c)
-            level = lower + 0.5 * (gs[k] - lower) if np.isfinite(lower) else -np.inf
-            i = j = k
-            while i > 0 and sups[i - 1] >= level and gs[i - 1] <= gs[i]:
-                i -= 1
-            while j + 1 < m and sups[j + 1] >= level and gs[j + 1] <= gs[j]:
-                j += 1
-            out.append((gs[k], grp[i][0], grp[j][1]))
-    out.sort(key=lambda t: -t[0])
-    return [(a, b) for _, a, b in out[:MATVEC_WINDOWS_MAX]]
-
-
 
 
 class IntervalSearch:
@@ -170,7 +126,7 @@ class IntervalSearch:
         self.gain_points = []          # sorted points whose variation gains are known
         self.excluded, self.windows, self.settled, self.within = [], [], [], []
         self.to_search, self.searched = [], []
-        self.revisit = []              # (a, b, sup, source): settled while the lower end was lower
+        self.revisit = []              # (a, b, sup, source, lower end then): see run
         self.proven_complete = True
         self.timed_out = False
         self.examined = 0
@@ -246,9 +202,10 @@ class IntervalSearch:
                     self.pending.append((float(v), float(e), float(n_), centre))
         return float(norms[k]), low, float(values[k]), float(fpeaks[k])
 
-    def improve(self, vals, errs, centre):
-        """Take the eigenvalues of a window into ``best`` and ``best_low``."""
-        point, low, lam, fp = self.at_eigs(vals, errs, centre=centre)
+    def improve(self, vals, errs, centre, track_high=True):
+        """Take the eigenvalues of a window into ``best`` and ``best_low``
+        (and, with `track_high`, their upper bounds into ``pending``)."""
+        point, low, lam, fp = self.at_eigs(vals, errs, track_high=track_high, centre=centre)
         self.best_low = max(self.best_low, low)
         if point > self.best:
             self.best, self.best_lam, self.best_f = point, lam, fp
@@ -300,7 +257,7 @@ class IntervalSearch:
     def examine(self, a, b, parent):
         """Exclude, settle, open a window on, or split the interval [a, b]."""
         # the cheaper of the two exclusion tests first: a count (one
-        # factorisation per new end point) or the sup bound (four norms);
+        # factorisation per new end point) or the sup bound (one to eight norms);
         # their costs are measured as the search goes
         cost = self.cost
         count = None
@@ -330,7 +287,8 @@ class IntervalSearch:
             # known to within an error)
             self.within.append((a, b, sup))
             return
-        if not counted and self.src.can_count and self.src.estimate(a, b) > COUNT_SKIP:
+        if not counted and self.src.can_count and b - a > 1e-14 * max(1.0, abs(a)) \
+                and not self.src.estimate(a, b) <= COUNT_SKIP:
             # a count would only say "split" (it holds far more than a window):
             # split without the factorisation
             self._split(a, b, sup, source)
@@ -393,10 +351,11 @@ class IntervalSearch:
         """Raise the lower end first with the eigenvalues nearest the top of g.
 
         g on :data:`SEED_POINTS` points of the enclosure; when it peaks inside,
-        one window around the top point (about :data:`SEED_EIGS` eigenvalues,
-        its width set by counts; without counts, the width of that many
-        eigenvalues spread evenly).  Best-first by sup, the search would
-        otherwise count and split the whole hump before its first window;
+        one window around the top point (about :data:`SEED_EIGS` eigenvalues:
+        with counts, a width whose count is within 4x of that, else no seed;
+        without, the width of that many eigenvalues spread evenly).
+        Best-first by sup, the search would otherwise count and split the
+        whole hump before its first window;
         with the lower end near the top, the second-order bound excludes most
         of the hump without counts.  Only the lower end can change.
         """
@@ -407,21 +366,27 @@ class IntervalSearch:
         if k in (0, grid.size - 1) or not g[k] > self.best:
             return
         c = grid[k]
-        total = self.src.count(self.lo, self.hi) if self.src.can_count else None
-        total = max(total or self.family.problem.n_followers, 1)
-        half = 0.5 * SEED_EIGS * (self.hi - self.lo) / total
-        for _ in range(SEED_TRIES if self.src.can_count else 0):
-            n = self._count(c - half, c + half)
-            if n > 4 * SEED_EIGS:
-                half *= 0.5
-            elif n < SEED_EIGS // 4:
-                half *= 2.0
+        # the enclosure holds all N eigenvalues: start from their mean spacing,
+        # then scale the width by the ratio of wanted to counted eigenvalues;
+        # the window opens only at a width whose count was in range
+        half = 0.5 * SEED_EIGS * (self.hi - self.lo) / max(self.family.problem.n_followers, 1)
+        if self.src.can_count:
+            for _ in range(SEED_TRIES):
+                n = self._count(c - half, c + half)
+                if SEED_EIGS // 4 <= n <= 4 * SEED_EIGS:
+                    break
+                half *= float(np.clip(SEED_EIGS / max(n, 1), 0.125, 8.0))
             else:
-                break
+                return
         max_count = None if self.src.can_count else MATVEC_WINDOW_COUNT
-        vals, errs, complete = self.src.window(c - half, c + half, max_count=max_count)
+        try:
+            vals, errs, complete = self.src.window(c - half, c + half, max_count=max_count)
+        except ParameterError:             # too many eigenvalues for one window: no seed
+            return
         self.windows.append((c - half, c + half, int(vals.size), bool(complete)))
-        self.improve(vals, errs, None)
+        # the partition's own windows hold these eigenvalues too: only the
+        # lower end is taken from here (nothing is left to settle)
+        self.improve(vals, errs, None, track_high=False)
 
     def run(self, max_intervals, bar, deadline=None):
         """Examine intervals, most promising first, until none is open, the
@@ -443,7 +408,7 @@ class IntervalSearch:
             self._examine_open(max_intervals, bar, deadline)
             if self.timed_out:
                 break
-            fresh = [w for w in _search_windows(self.to_search, self.best_low)
+            fresh = [w for w in search_windows(self.to_search, self.best_low)
                      if w not in self.searched][:MATVEC_WINDOWS_MAX - len(self.searched)]
             self.to_search = []
             for a, b in fresh:

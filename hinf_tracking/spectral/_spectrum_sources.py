@@ -82,17 +82,19 @@ class _OracleSpectrum:
     def estimate(self, a, b):
         """Expected count in [a, b] from the counts already known (no new
         factorisation): the count between the nearest counted points around
-        it, times its share of their distance; inf when no counted point lies
-        on one side (the enclosure's ends count as counted)."""
+        it, times its share of their distance.  The enclosure's ends count as
+        counted (none of the N eigenvalues lies below ``lo`` or above ``hi``)."""
         pts = sorted(self._below)
         left = [x for x in pts if x <= a]
         right = [x for x in pts if x >= b]
         x0, n0 = (left[-1], self._below[left[-1]].negative) if left else (self.lo, 0)
-        if not right:
-            return float("inf")
-        x1 = right[0]
-        n1 = self._below[x1].negative + self._below[x1].zero
-        return (n1 - n0) * (b - a) / max(x1 - x0, b - a)
+        if right:
+            x1 = right[0]
+            n1 = self._below[x1].negative + self._below[x1].zero
+        else:
+            x1, n1 = self.hi, self.spec.n
+        width = max(x1 - x0, b - a)
+        return (n1 - n0) * (b - a) / width if width > 0 else float(n1 - n0)
 
     def count(self, a, b):
         """Eigenvalues in [a, b] (as BreveSpectrum.count_in, each end factorised once)."""

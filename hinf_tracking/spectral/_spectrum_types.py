@@ -80,7 +80,10 @@ class WindowEigenvalues:
         (Kahan's theorem; dense route: the backward-error bound).
     count : int or None
         Exact number of eigenvalues in ``[a, b]`` from inertia counts (None on
-        the matvec route).
+        the matvec route).  When an end of the window sat on an eigenvalue (or
+        its count had a wide margin) the window was widened slightly, and
+        ``count`` and ``values`` are those of the wider window, which ``how``
+        names (``"widened to [a', b']"``).
     complete : bool
         True when ``len(values) == count`` and every value is farther from the
         window's ends than its error plus the count margin, which proves that
