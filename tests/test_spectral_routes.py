@@ -290,8 +290,8 @@ def test_a_window_whose_end_sits_on_an_eigenvalue_is_widened(monkeypatch):
 
 
 def test_mesh_interior_peak_on_the_factor_route_is_exact():
-    # the factor route alone (no dense fallback), at a size where a bisection
-    # point of the search sits on a double eigenvalue of the mesh
+    # the factor route alone (no dense fallback) on an interior peak: the first
+    # window at the top of g, then the second-order bound and counts
     from hinf_tracking.spectral.spectrum import BreveSpectrum
 
     adj, ev = mesh(30, 31, seed=1)
