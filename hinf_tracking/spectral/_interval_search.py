@@ -288,9 +288,7 @@ class IntervalSearch:
             self.within.append((a, b, sup))
             return
         if not counted and self.src.can_count and b - a > 1e-14 * max(1.0, abs(a)) \
-                and not self.src.estimate(a, b) <= COUNT_SKIP:
-            # a count would only say "split" (it holds far more than a window):
-            # split without the factorisation
+                and self._split_first(a, b, g_c, var):
             self._split(a, b, sup, source)
             return
         if not counted:
@@ -300,6 +298,25 @@ class IntervalSearch:
                 return
         if not self._settle(a, b, count, g_c, var, sup, source):
             self._split(a, b, sup, source)
+
+    def _split_first(self, a, b, g_c, var):
+        """Whether to split [a, b] without counting it (with counts).
+
+        When a count would only say "split" (the counts known so far say it
+        holds more than :data:`COUNT_SKIP` eigenvalues), or when g(c) is
+        below the lower end and splitting is expected to exclude it for less
+        than a count costs: the variation bound shrinks about linearly with
+        the radius, so about ``var / (lower - g(c))`` children, each one sup
+        test, do it (costs as measured so far).
+        """
+        if not self.src.estimate(a, b) <= COUNT_SKIP:
+            return True
+        gap = self.best_low - g_c
+        if not (gap > 0 and np.isfinite(var)):
+            return False
+        per_sup = self.cost["sup"][0] / self.cost["sup"][1]
+        per_count = self.cost["count"][0] / self.cost["count"][1]
+        return 2.0 * max(var / gap, 1.0) * per_sup < per_count
 
     def _split(self, a, b, sup, source):
         """Both halves of [a, b] onto the heap, keyed by the parent's sup."""
