@@ -97,8 +97,9 @@ def second_order_sup(problem, A0, F, r, gains, tol, polish, target=None):
     is the same with ``‖G_c ± r K‖∞`` replaced by ``g(c) + r a b``).  The
     first-order term is resolved in frequency and direction: near a
     resonance, where ``a b`` is tens to thousands of times the slope of g,
-    it stays within a few times the true variation (issue 19).  Every norm
-    carries the allowance ``max(GAIN_ALLOWANCE, 2 tol)``; ``K2``'s norm is computed only when
+    it stays within a few times the true variation (issue 19).  The gains
+    carry the allowance ``max(GAIN_ALLOWANCE, 2 tol)``, the norms of
+    ``G_c ± r K`` AB13DD's ``2 tol``; ``K2``'s norm is computed only when
     the bound without it does not reach below `target`.
 
     Parameters
@@ -139,7 +140,11 @@ def second_order_sup(problem, A0, F, r, gains, tol, polish, target=None):
     # G_c + s K: x1 driven by w, x2 by C̃ x1 through F, e = C x1 + s C x2
     A2 = np.block([[A0, Z], [FC, A0]])
     B2 = np.vstack([Bw, np.zeros_like(Bw)])
-    first = max(norm(A2, B2, np.hstack([C, s * C])) for s in (r, -r))
+    # the first-order term is a norm of the size of g itself: it carries
+    # AB13DD's own relative accuracy 2 tol, not GAIN_ALLOWANCE (which would
+    # put a floor of 1e-8 g under the bound, above the search's margins)
+    first = max(norm(A2, B2, np.hstack([C, s * C])) for s in (r, -r)) \
+        * (1.0 + 2.0 * tol) / grow
     upper = first + r * r * a * d * b / (1.0 - r * d)
     if target is not None and upper < target:
         return float(upper), 2

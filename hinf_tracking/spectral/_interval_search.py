@@ -18,13 +18,16 @@ from ..exceptions import ParameterError
 from ._humps import MATVEC_WINDOW_COUNT, MATVEC_WINDOWS_MAX, search_windows
 
 __all__ = ["IntervalSearch", "EXACT_RTOL", "BRACKET_SHARE", "MATVEC_WINDOWS_MAX",
-           "MATVEC_WINDOW_COUNT", "INF_SETTLE", "INHERIT_DD", "COUNT_SKIP", "SEED_POINTS",
-           "SEED_EIGS", "SEED_TRIES"]
+           "MATVEC_WINDOW_COUNT", "INF_SETTLE", "INHERIT_DD", "COUNT_SKIP", "SPLIT_MIN_SHARE",
+           "SEED_POINTS", "SEED_EIGS", "SEED_TRIES"]
 
 _LEAF = 16          # intervals with at most this many eigenvalues become windows
 #: an interval expected (from the counts known so far) to hold more than this
 #: many eigenvalues is split without a count of its own
 COUNT_SKIP = 2 * _LEAF
+#: and an interval narrower than this share of the enclosure is counted
+#: rather than split in the hope that the bound excludes it
+SPLIT_MIN_SHARE = 1e-7
 _SAFETY = 1e-9      # relative allowance in every comparison with `best`
 
 #: a value from eigenvalues known to within an error is called exact when the
@@ -311,7 +314,11 @@ class IntervalSearch:
         """
         if not self.src.estimate(a, b) <= COUNT_SKIP:
             return True
-        gap = self.best_low - g_c
+        if b - a <= SPLIT_MIN_SHARE * (self.hi - self.lo):
+            return False           # the bound has a floor (AB13DD's accuracy): count
+        # the exclusion test is sup (1 + _SAFETY) < lower: within that margin
+        # of the lower end no split can exclude anything, only a count
+        gap = self.best_low / (1 + _SAFETY) - g_c
         if not (gap > 0 and np.isfinite(var)):
             return False
         per_sup = self.cost["sup"][0] / self.cost["sup"][1]
