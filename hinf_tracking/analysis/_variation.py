@@ -143,8 +143,8 @@ def second_order_sup(problem, A0, F, r, gains, tol, polish, target=None):
     # the first-order term is a norm of the size of g itself: it carries
     # AB13DD's own relative accuracy 2 tol, not GAIN_ALLOWANCE (which would
     # put a floor of 1e-8 g under the bound, above the search's margins)
-    first = max(norm(A2, B2, np.hstack([C, s * C])) for s in (r, -r)) \
-        * (1.0 + 2.0 * tol) / grow
+    first = (1.0 + 2.0 * tol) * max(_strict_norm(A2, B2, np.hstack([C, s * C]), problem.dt,
+                                                  tol, polish) for s in (r, -r))
     upper = first + r * r * a * d * b / (1.0 - r * d)
     if target is not None and upper < target:
         return float(upper), 2

@@ -9,6 +9,7 @@ the windows) and each step is a method.  Private: its only user is
 """
 
 import bisect
+import contextlib
 import heapq
 import time
 
@@ -226,45 +227,52 @@ class IntervalSearch:
         return out
 
     # -- one interval ----------------------------------------------------------------------
+    @contextlib.contextmanager
+    def _timed(self, kind, calls=1):
+        """Add the seconds of the block (and `calls` calls) to ``cost[kind]``."""
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.cost[kind][0] += time.perf_counter() - t0
+            self.cost[kind][1] += calls
+
+    def _per_call(self, kind):
+        """Mean seconds of one test of `kind` (``"count"`` or ``"sup"``) so far."""
+        seconds, calls = self.cost[kind]
+        return seconds / calls
+
     def _count(self, a, b):
-        t_c = time.perf_counter()
-        out = self.src.count(a, b)
-        self.cost["count"][0] += time.perf_counter() - t_c
-        self.cost["count"][1] += 1
-        return out
+        with self._timed("count"):
+            return self.src.count(a, b)
 
     def _sup(self, a, b, parent):
         """``(g(c), variation, source)`` over [a, b]: the variation from the gains
         of the point that bounded the parent (one norm, g(c)); the interval's own
         gains (three more) only when the parent's are too far from c to give a
         sharp bound (INHERIT_DD)."""
-        t_sup = time.perf_counter()
-        c, r = 0.5 * (a + b), 0.5 * (b - a)
-        g_c = self.family.g(c)
-        var, source = _inherited_bound(self.family, parent, c, r)
-        if not np.isfinite(var):
-            var, source = self.family.variation_bound(c, r), c
-            bisect.insort(self.gain_points, c)
-        self.cost["sup"][0] += time.perf_counter() - t_sup
-        self.cost["sup"][1] += 1
+        with self._timed("sup"):
+            c, r = 0.5 * (a + b), 0.5 * (b - a)
+            g_c = self.family.g(c)
+            var, source = _inherited_bound(self.family, parent, c, r)
+            if not np.isfinite(var):
+                var, source = self.family.variation_bound(c, r), c
+                bisect.insort(self.gain_points, c)
         return g_c, var, source
 
     def _tight_sup(self, a, b):
         """``ModeFamily.sup_bound`` over [a, b], timed with the sup tests."""
-        t_sup = time.perf_counter()
-        out = self.family.sup_bound(0.5 * (a + b), 0.5 * (b - a),
-                                    target=self.best_low / (1 + _SAFETY))
-        self.cost["sup"][0] += time.perf_counter() - t_sup
-        return out
+        with self._timed("sup", calls=0):
+            return self.family.sup_bound(0.5 * (a + b), 0.5 * (b - a),
+                                         target=self.best_low / (1 + _SAFETY))
 
     def examine(self, a, b, parent):
         """Exclude, settle, open a window on, or split the interval [a, b]."""
         # the cheaper of the two exclusion tests first: a count (one
         # factorisation per new end point) or the sup bound (one to eight norms);
         # their costs are measured as the search goes
-        cost = self.cost
         count = None
-        counted = cost["count"][0] * cost["sup"][1] <= cost["sup"][0] * cost["count"][1]
+        counted = self._per_call("count") <= self._per_call("sup")
         if counted:
             count = self._count(a, b)
             if count == 0:
@@ -321,9 +329,7 @@ class IntervalSearch:
         gap = self.best_low / (1 + _SAFETY) - g_c
         if not (gap > 0 and np.isfinite(var)):
             return False
-        per_sup = self.cost["sup"][0] / self.cost["sup"][1]
-        per_count = self.cost["count"][0] / self.cost["count"][1]
-        return 2.0 * max(var / gap, 1.0) * per_sup < per_count
+        return 2.0 * max(var / gap, 1.0) * self._per_call("sup") < self._per_call("count")
 
     def _split(self, a, b, sup, source):
         """Both halves of [a, b] onto the heap, keyed by the parent's sup."""
