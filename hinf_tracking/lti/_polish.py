@@ -19,7 +19,7 @@ POLISH_XTOL = 1e-6
 
 def _sigma_grid(A, B, C, D, discrete):
     """Vectorised ``ω -> σ_max(G)`` for the polish's grids: the same LU solves
-    as :func:`_sigma_max`, stacked over the frequencies.
+    as :func:`~hinf_tracking.lti.level_set.sigma_max_function`, stacked over the frequencies.
 
     The Schur form ``(zI - T)⁻¹`` and the modal form ``C V diag(1/(z - λ_k)) V⁻¹ B``
     were tried and rejected: on the paper's leader with poles 1e-6 to 1e-8

@@ -88,6 +88,7 @@ from .._validation import (as_dt_value, as_stability_tol, as_tol, check_finite,
                            is_discrete_dt)
 from ..exceptions import (NormComputationError, NormOverflowWarning, NotLTIError, ParameterError,
                           SolverNotInstalledError)
+from .level_set import balanced_states, sigma_max_function
 from .stability import BOUNDARY, STABLE, UNSTABLE, is_stable, pole_classes
 
 __all__ = ["hinfnorm", "is_stable", "pole_classes", "STABLE", "BOUNDARY", "UNSTABLE",
@@ -119,24 +120,13 @@ def unstable_fpeak(ev, classes, discrete, dt):
     return float("nan")
 
 
-def _sigma_max(A, B, C, D, discrete):
-    """ω -> σ_max(G(e^{jω})) (discrete) or σ_max(G(jω)): a lower bound of the norm."""
-    eye = np.eye(A.shape[0])
-
-    def sigma(w):
-        z = np.exp(1j * w) if discrete else 1j * w
-        return float(sla.svdvals(C @ np.linalg.solve(z * eye - A, B) + D)[0])
-
-    return sigma
-
-
 def _peak_search(A, B, C, D, discrete):
     """σ_max at and around the poles nearest the boundary: a fallback for the
     rare stable system within AB13DD's own boundary threshold."""
     import scipy.optimize as opt
 
     ev = np.linalg.eigvals(A)
-    sigma = _sigma_max(A, B, C, D, discrete)
+    sigma = sigma_max_function(A, B, C, D, discrete)
     best, where = -1.0, 0.0
     dist = 1.0 - np.abs(ev) if discrete else -ev.real
     for k in np.argsort(dist)[:4]:
@@ -209,7 +199,7 @@ def _scaled(A, B, C, D, discrete):
     powers of two only, so their values are σ_max in the caller's own
     coordinates, to the bit.
     """
-    Ab, Bb, Cb = _balanced(A, B, C)
+    Ab, Bb, Cb = balanced_states(A, B, C)
     alpha = 1.0 if discrete else _pow2(np.abs(Ab).max())
     if alpha != 1.0:
         A, B, Ab, Bb = A / alpha, B / alpha, Ab / alpha, Bb / alpha
@@ -222,18 +212,6 @@ def _scaled(A, B, C, D, discrete):
     balanced = (Ab, np.ldexp(Bb, -eb), np.ldexp(Cb, -ec - ed), D)
     plain = (A, np.ldexp(B, -eb), np.ldexp(C, -ec - ed), D)
     return balanced, plain, eb + ec + ed, alpha
-
-
-def _balanced(A, B, C):
-    """The states balanced by SLICOT TB01ID (unchanged if it fails or overflows)."""
-    n, m, p = A.shape[0], B.shape[1], C.shape[0]
-    try:
-        out = _slycot("tb01id")(n, m, p, 0.0, A.copy(), B.copy(), C.copy(), job="A")[1:4]
-    except Exception:                   # balancing is an optimisation, never a requirement
-        return A, B, C
-    with np.errstate(over="ignore", invalid="ignore"):      # one pass over the outputs
-        finite = np.isfinite(out[0].sum() + out[1].sum() + out[2].sum())
-    return out if finite else (A, B, C)
 
 
 def _hinfnorm_abcd(A, B, C, D, discrete, dt, tol, stability_tol, check_stability, polish):
