@@ -54,6 +54,9 @@ def test_sparse_route_equals_the_stacked_system(adj):
     res = directed_network_norm(prob, F_PAPER, route="sparse", certify=False)
     assert res.lower == pytest.approx(ref, rel=1e-6)
     assert res.lower <= ref * (1 + 1e-9)          # evaluations: never above the peak
+    # the level-set test closes the bracket: exact, and the upper end holds the peak
+    assert res.kind == "exact" and res.upper_from.startswith("level-set")
+    assert ref * (1 - 1e-9) <= res.upper <= res.lower * (1 + 1e-6)
     direct = directed_network_norm(prob, F_PAPER, route="direct")
     assert direct.kind == "exact" and direct.value == pytest.approx(ref, rel=1e-9)
 
@@ -64,6 +67,7 @@ def test_sparse_route_equals_the_stacked_system_at_150_followers():
     ref = _direct_reference(prob, F_PAPER)
     res = directed_network_norm(prob, F_PAPER, route="sparse", certify=False)
     assert res.lower == pytest.approx(ref, rel=1e-6)
+    assert res.kind == "exact" and ref * (1 - 1e-9) <= res.upper
 
 
 @settings(max_examples=12)
@@ -80,6 +84,8 @@ def test_network_norm_property_random_digraphs(n, seed, scale):
     assert net.hinfnorm()[0] == pytest.approx(ref, rel=1e-9)
     res = directed_network_norm(prob, F, route="sparse", certify=False)
     assert res.lower == pytest.approx(ref, rel=1e-5)
+    if res.kind == "exact":                       # the level-set upper end holds the peak
+        assert res.lower <= ref * (1 + 1e-9) and ref <= res.upper * (1 + 1e-9)
 
 
 def test_the_largest_mode_norm_is_not_the_network_norm_on_a_platoon():
@@ -97,8 +103,8 @@ def test_undirected_graphs_keep_theorem_1():
 
 
 def test_a_bracket_is_never_returned_as_a_number():
-    prob = _directed(platoon_adjacency(30))
-    res = directed_network_norm(prob, F_PAPER, route="sparse")
+    prob = _directed(platoon_adjacency(30))       # without the level-set test: the disk
+    res = directed_network_norm(prob, F_PAPER, route="sparse", level_set_states=0)
     assert res.kind == "bracket" and np.isnan(res.value)
     assert res.lower <= res.upper
     assert res.relative_width > 0

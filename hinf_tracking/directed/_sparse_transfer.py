@@ -97,15 +97,18 @@ class SparseTransfer:
         except RuntimeError:                       # exactly singular
             return None
 
-    def sigma(self, omega):
-        """σ_max(T(e^{jω})), a lower bound to rounding (inf when ``zI - A`` is singular)."""
+    def sigma(self, omega, exact=False):
+        """σ_max(T(e^{jω})), a lower bound to rounding (inf when ``zI - A`` is singular).
+
+        ``exact=True`` forms T densely whatever its width (σ_max to rounding,
+        where the Lanczos route may stop at a smaller singular value)."""
         self.evaluations += 1
         with small_dense():                # one BLAS thread: small kernels, shared cores
             lu = self.factor(np.exp(1j * float(omega)))
             if lu is None:
                 return float("inf")
             m_in = self.blocks * self.B_hat.shape[1]
-            if m_in <= DENSE_COLUMNS:
+            if exact or m_in <= DENSE_COLUMNS:
                 return self._dense_sigma(lu, m_in)
             return self._lanczos_sigma(lu, m_in)
 
@@ -238,11 +241,11 @@ def _resonances(transfer, grid, vals):
     return np.clip(np.asarray(out, dtype=float), 0.0, np.pi)
 
 
-def _sigma_or_nan(transfer, w):
+def sigma_or_nan(transfer, w, exact=False):
     """σ_max at ω, or NaN when the evaluation breaks down in floating point (an
     SVD that does not converge near the float range: no bound is claimed)."""
     try:
-        return transfer.sigma(w)
+        return transfer.sigma(w, exact)
     except (np.linalg.LinAlgError, ArithmeticError, ValueError):
         return float("nan")
 
@@ -262,7 +265,7 @@ def peak_search(transfer, rtol=1e-6, extra=()):
     from scipy.optimize import minimize_scalar
 
     grid = np.unique(np.concatenate([_grid(), np.asarray(extra, float).ravel()]))
-    vals = np.array([_sigma_or_nan(transfer, w) for w in grid])
+    vals = np.array([sigma_or_nan(transfer, w) for w in grid])
     if np.all(np.isnan(vals)):
         return float("nan"), float("nan")
     best = int(np.nanargmax(vals))
@@ -272,7 +275,7 @@ def peak_search(transfer, rtol=1e-6, extra=()):
         more = np.setdiff1d(np.unique(_resonances(transfer, grid, vals)), grid)
     if more.size:
         grid = np.concatenate([grid, more])
-        vals = np.concatenate([vals, [_sigma_or_nan(transfer, w) for w in more]])
+        vals = np.concatenate([vals, [sigma_or_nan(transfer, w) for w in more]])
         order = np.argsort(grid)
         grid, vals = grid[order], vals[order]
         best = int(np.nanargmax(vals))
@@ -286,7 +289,7 @@ def peak_search(transfer, rtol=1e-6, extra=()):
         lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
         if hi <= lo:
             continue
-        res = minimize_scalar(lambda w: -np.nan_to_num(_sigma_or_nan(transfer, w), nan=0.0),
+        res = minimize_scalar(lambda w: -np.nan_to_num(sigma_or_nan(transfer, w), nan=0.0),
                               bounds=(lo, hi), method="bounded",
                               options={"xatol": max(1e-12, 1e-4 * np.sqrt(rtol) * hi)})
         if -res.fun > top_val:

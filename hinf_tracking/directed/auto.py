@@ -22,9 +22,8 @@ from .._validation import as_positive_float
 from ..core.problem import as_problem
 from ..exceptions import HinfTrackingError, InfeasibleError
 from .design import certified_design, disk_synthesize
-from .norm import MAX_DIRECT_STATES
 from .stability import directed_stability
-from .tune import MAX_TUNED_ENTRIES, tune_directed
+from .tune import MAX_TUNED_ENTRIES, MAX_TUNED_STATES, tune_directed
 
 __all__ = ["directed_auto"]
 
@@ -97,7 +96,7 @@ def directed_auto(problem, time_limit=60.0, solver="cvxopt"):
         problem, max(0.2 * (time_limit - (time.perf_counter() - t0)), 1.0)))
     if F_sym is not None and directed_stability(problem, F_sym).stable:
         starts.append(("the symmetrised graph's tuned gain", F_sym))
-    small = problem.n_followers * problem.order <= MAX_DIRECT_STATES
+    small = problem.n_followers * problem.order <= MAX_TUNED_STATES
     if small and problem.order * problem.m_y <= MAX_TUNED_ENTRIES:
         for k, (name, F) in enumerate(starts):
             left = time_limit - (time.perf_counter() - t0)

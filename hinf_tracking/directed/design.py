@@ -33,7 +33,7 @@ from .certificate import (P_MAX_LADDER, certify_disk, disk_certificate, local_q,
                           local_variables, solve_local)
 from .disk import candidate_disks
 from .links import largest_link_norm, link_norms
-from .norm import MAX_DIRECT_STATES, directed_network_norm
+from .norm import directed_network_norm
 from .stability import directed_stability
 
 __all__ = ["DirectedDesign", "disk_synthesize", "certified_design", "LINK_SLACK"]
@@ -52,7 +52,8 @@ class DirectedDesign:
     F : ndarray
     gamma : float
         Proven bound on the network norm ``‖T_ωe‖∞`` (disk certificate, or the
-        exact norm itself for a tuned gain measured by the direct route).
+        upper end of an exact network norm: AB13DD on the direct route, the
+        level-set test on the sparse route).
     achieved : DirectedNorm
         The measured network norm (exact, or a proven bracket).
     method : str
@@ -218,7 +219,7 @@ def disk_synthesize(problem, *, string_stable=False, radius=0.999, link_tol=None
     """
     from ..exceptions import NotDetectableError
     from ..synthesis.solvers import check_solver
-    from .tune import minimise_link_norm, tune_directed
+    from .tune import MAX_TUNED_STATES, minimise_link_norm, tune_directed
 
     t0 = time.perf_counter()
     problem = as_problem(problem)
@@ -253,7 +254,7 @@ def disk_synthesize(problem, *, string_stable=False, radius=0.999, link_tol=None
             f"the smallest largest link norm found is {link:.6g}, above 1 + link_tol = "
             f"{1 + link_tol:.6g}", hint="raise link_tol, or radius (a slower decay)")
     link_max = 1.0 + link_tol if link_tol is not None else link * (1.0 + LINK_SLACK)
-    if problem.n_followers * problem.order <= MAX_DIRECT_STATES:
+    if problem.n_followers * problem.order <= MAX_TUNED_STATES:
         F, _ = tune_directed(problem, F, radius_max=rho, link_max=link_max, maxiter=100)
     cert = disk_certificate(problem, F, disks=disks, p_max=p_max, solver=solver)
     return certified_design(problem, F, "disk (string stable)", t0, cert,
@@ -264,8 +265,8 @@ def disk_synthesize(problem, *, string_stable=False, radius=0.999, link_tol=None
 def certified_design(problem, F, method, t0, cert=None, status=""):
     """A :class:`DirectedDesign` for F: measured, with the best proven γ.
 
-    γ is the disk certificate's bound (`cert`, may be None) or the exact norm
-    (direct route), whichever is smaller; a design with neither is refused.
+    γ is the disk certificate's bound (`cert`, may be None) or the upper end of
+    an exact network norm, whichever is smaller; a design with neither is refused.
     """
     achieved = directed_network_norm(problem, F)
     gamma = float(min(cert.gamma if cert is not None else np.inf,

@@ -5,13 +5,30 @@ can be far below it: a platoon amplifies the error car after car), so the
 stacked system (13) itself is measured:
 
 * ``route="direct"``: AB13DD on the dense stacked system (exact; O((N n m0)³),
-  about 2 s at 100 followers and 30 s at 200 on this project's machine);
+  about 3-6 s at 100 followers and 30 s at 200 on this project's machine);
 * ``route="sparse"``: the sparse stacked matrix, one sparse LU per frequency;
   the peak of σ_max(T(e^{jω})) is searched on a grid refined around its local
-  maxima (evaluation-based large-scale H∞ norms: [1]_, [2]_).  Every value is an evaluation at a real frequency, so the largest is
-  a proven **lower** end; the **upper** end is the disk certificate of
+  maxima (evaluation-based large-scale H∞ norms: [1]_, [2]_).  Every value is
+  an evaluation at a real frequency, so the largest is a proven **lower** end.
+  The **upper** end, on a network proven stable with at most `level_set_states`
+  states, comes from level-set tests of the dense stacked system
+  (:func:`hinf_tracking.lti.level_set.level_set_bracket`, [3]_): the level
+  ``lower (1 + rtol)`` is tested, and σ_max at the candidate crossings raises
+  the lower end until a level is clear (one eigenproblem of order 2Nn per
+  level, usually one; 0.3 s at 100 followers, 8-11 s at 300).  Larger
+  networks, or a level never found clear, get the disk certificate of
   :mod:`hinf_tracking.directed.disk` (a proof, but conservative).  The result
-  is "exact" only when the two meet within `rtol`; otherwise an honest bracket.
+  is "exact" when the ends meet within `rtol`; otherwise an honest bracket.
+
+"auto" takes the direct route up to :data:`MAX_DIRECT_STATES` states: above
+about 35 followers (105 states) the sparse route with its level-set test was
+faster on the ring and random digraphs of ``benchmarks/bench_directed.py`` (at
+100 followers 0.8-1.2 s against 5-6 s).  A platoon with equal weights is one
+Jordan block of order N in D̆, and its level-set problem is too ill-conditioned
+to judge (:mod:`hinf_tracking.lti.level_set`): the test is skipped when an
+eigenvalue of D̆ is repeated more than :data:`LEVEL_SET_MULTIPLICITY` times,
+so the sparse route leaves a bracket; "auto" then takes the direct route up to
+:data:`DIRECT_FALLBACK_STATES` states.
 
 Stability is decided first (:mod:`hinf_tracking.directed.stability`): an
 unstable network has norm inf.
@@ -23,6 +40,8 @@ References
 .. [2] N. Aliyev, P. Benner, E. Mengi, P. Schwerdtner and M. Voigt, "Large-scale
    computation of L∞-norms by a greedy subspace method", SIAM J. Matrix Anal.
    Appl. 38(4), 2017.
+.. [3] N. A. Bruinsma and M. Steinbuch, "A fast algorithm to compute the
+   H∞-norm of a transfer function matrix", Systems & Control Letters 14, 1990.
 """
 
 import time
@@ -31,17 +50,29 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._threads import single_threaded_blas
-from .._validation import as_dt_value, as_positive_int, as_str_choice, as_tol
+from .._validation import (as_dt_value, as_nonneg_int, as_positive_int, as_str_choice,
+                           as_tol)
 from ..analysis.stacked import stacked_matrices, stacked_state_matrix
 from ..core.problem import as_gain, as_problem
 from ..lti.norms import hinfnorm_abcd
-from ._sparse_transfer import SparseTransfer, peak_search
+from ..lti.level_set import level_set_bracket
+from ._sparse_transfer import SparseTransfer, peak_search, sigma_or_nan
 from .stability import directed_stability
 
-__all__ = ["DirectedNorm", "directed_network_norm", "MAX_DIRECT_STATES"]
+__all__ = ["DirectedNorm", "directed_network_norm", "MAX_DIRECT_STATES", "LEVEL_SET_STATES",
+           "DIRECT_FALLBACK_STATES"]
 
-#: the "auto" route is "direct" up to this many network states
-MAX_DIRECT_STATES = 450
+#: the "auto" route is "direct" up to this many network states (module docstring)
+MAX_DIRECT_STATES = 100
+#: the sparse route closes its bracket by level-set tests up to this many states
+LEVEL_SET_STATES = 1200
+#: the level-set test is skipped when an eigenvalue of D̆ is repeated more often:
+#: its Jordan block makes the test unreliable (module docstring; a platoon of 30
+#: equal cars passed, one of 34 was unreliable at every width)
+LEVEL_SET_MULTIPLICITY = 30
+#: "auto" takes the direct route up to this many states when the level-set test
+#: does not apply or leaves a bracket (module docstring)
+DIRECT_FALLBACK_STATES = 450
 
 
 @dataclass(frozen=True)
@@ -52,7 +83,8 @@ class DirectedNorm:
     ----------
     kind : {"exact", "bracket"}
     lower, upper : float
-        Proven ends (equal for "exact"; ``upper`` is inf without a certificate).
+        Proven ends: equal on the direct route; within ``rtol`` for "exact" on
+        the sparse route; ``upper`` is inf without a certificate.
     fpeak : float
         Frequency of the largest value found (rad per time unit).
     route : {"direct", "sparse"}
@@ -115,26 +147,51 @@ def _unstable(problem, F, stab, t0):
                         time.perf_counter() - t0, 0, "unstable", stab.how)
 
 
-def _sparse(problem, F, rtol, t0, certify):
+def _level_set(problem, F, transfer, low, w, rtol):
+    """The level-set bracket of the stacked system from the search's lower end,
+    with σ_max from the sparse LU (:func:`hinf_tracking.lti.level_set_bracket`)."""
+    dt = problem.dt
+    step = as_dt_value(dt)
+    A, B, C, D = stacked_matrices(problem, F)
+    return level_set_bracket(A, B, C, D, dt, lower=low, fpeak=w / step, rtol=rtol,
+                             sigma=lambda omega: sigma_or_nan(transfer, abs(omega) * step, True),
+                             check_stability=False)
+
+
+def _sparse(problem, F, rtol, t0, certify, level_set_states, fallback_states=0):
+    """The sparse route; None (for the direct route) when the level-set test does
+    not apply and the network has at most `fallback_states` states."""
     from .certificate import disk_certificate
 
     stab = directed_stability(problem, F)
     if stab.stable is False:
         return _unstable(problem, F, stab, t0)
-    cert = disk_certificate(problem, F) if (stab.stable is None or certify) else None
+    states = problem.n_followers * problem.order
+    level_set = bool(stab.stable) and states <= level_set_states \
+        and stab.multiplicity <= LEVEL_SET_MULTIPLICITY
+    if not level_set and states <= fallback_states:
+        return None
     transfer = SparseTransfer(stacked_state_matrix(problem, F), problem.B_hat_w, problem.C,
                               problem.n_followers)
     low, w = peak_search(transfer, rtol)      # a lower end even if the network is unstable
     if np.isnan(low):                         # every evaluation broke down: claim nothing
         low, w = 0.0, 0.0
     upper, source = float("inf"), "none (no disk certificate for this gain)"
-    if cert is not None:
+    if level_set and 0 < low < np.inf:
+        bracket = _level_set(problem, F, transfer, low, w, rtol)
+        low, w = bracket.lower, bracket.fpeak * as_dt_value(problem.dt)
+        if np.isfinite(bracket.upper):
+            upper, source = bracket.upper, (
+                f"level-set test at {bracket.upper:.10g} ({bracket.levels} eigenproblems "
+                f"of order {2 * transfer.n})")
+    cert = None
+    if stab.stable is None or (certify and not np.isfinite(upper)):
+        cert = disk_certificate(problem, F)
+    if cert is not None and cert.gamma < upper:
         upper, source = max(cert.gamma, low), (
             f"disk certificate (Theta {cert.disk.label}, centre {cert.disk.center:.4g}, "
             f"radius {cert.disk.radius:.4g}, cond(Theta) {cert.disk.cond:.3g})")
     kind = "exact" if upper <= low * (1 + rtol) else "bracket"
-    if kind == "exact":
-        upper = low
     if stab.stable:
         how = stab.how
     elif cert is not None:
@@ -148,7 +205,8 @@ def _sparse(problem, F, rtol, t0, certify):
 
 @single_threaded_blas
 def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
-                          max_direct_states=MAX_DIRECT_STATES, certify=True):
+                          max_direct_states=MAX_DIRECT_STATES, certify=True,
+                          level_set_states=LEVEL_SET_STATES):
     """The H∞ norm of the stacked network (13) on any follower graph.
 
     Parameters
@@ -159,7 +217,9 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
     F : array_like, shape (n*m0, m_y)
     route : {"auto", "direct", "sparse"}, optional
         "auto": "direct" up to `max_direct_states` network states, else
-        "sparse" (module docstring).
+        "sparse", and "direct" again on at most
+        :data:`DIRECT_FALLBACK_STATES` states when the level-set test does not
+        apply or leaves a bracket (module docstring).
     rtol : float, optional
         Relative accuracy of the sparse route's peak refinement, and the width
         under which its bracket counts as exact.
@@ -167,8 +227,12 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
         AB13DD's relative accuracy (direct route).
     max_direct_states : int, optional
     certify : bool, optional
-        Sparse route: compute the disk certificate for the upper end (False:
-        the upper end is inf unless stability needs the certificate).
+        Sparse route: compute the disk certificate for the upper end when the
+        level-set test gives none (False: the upper end is then inf unless
+        stability needs the certificate).
+    level_set_states : int, optional
+        Sparse route: close the bracket by level-set tests up to this many
+        network states (0: never; module docstring).
 
     Returns
     -------
@@ -200,10 +264,13 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
     rtol = as_tol(rtol, "rtol")
     tol = as_tol(tol)
     max_direct_states = as_positive_int(max_direct_states, "max_direct_states")
+    level_set_states = as_nonneg_int(level_set_states, "level_set_states")
     t0 = time.perf_counter()
-    if route == "auto":
-        route = "direct" if problem.n_followers * problem.order <= max_direct_states \
-            else "sparse"
-    if route == "direct":
+    states = problem.n_followers * problem.order
+    if route == "direct" or (route == "auto" and states <= max_direct_states):
         return _direct(problem, F, tol, t0)
-    return _sparse(problem, F, rtol, t0, bool(certify))
+    fallback = DIRECT_FALLBACK_STATES if route == "auto" else 0
+    res = _sparse(problem, F, rtol, t0, bool(certify), level_set_states, fallback)
+    if res is None or (res.kind == "bracket" and states <= fallback):
+        return _direct(problem, F, tol, t0)
+    return res

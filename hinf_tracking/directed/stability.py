@@ -86,12 +86,16 @@ class DirectedStability:
     worst_lambda : complex
         The eigenvalue of D̆ of the worst mode.
     how : str
+    multiplicity : int
+        The largest multiplicity of an eigenvalue of D̆ among those computed
+        (a platoon with equal weights: N, one Jordan block).
     """
 
     stable: object
     spectral_radius: float
     worst_lambda: complex
     how: str
+    multiplicity: int = 1
 
 
 def directed_stability(problem, F, max_block=DENSE_BLOCK_MAX):
@@ -124,7 +128,8 @@ def directed_stability(problem, F, max_block=DENSE_BLOCK_MAX):
     problem = as_problem(problem)
     F = as_gain(F, problem)
     ev, complete = directed_eigenvalues(problem.D_breve, max_block)
-    lams = unique_eigenvalues(ev)[0] if ev.size else ev
+    lams, inverse = unique_eigenvalues(ev) if ev.size else (ev, np.zeros(0, int))
+    multiplicity = int(np.bincount(inverse).max()) if ev.size else 1
     if lams.size:       # one batched eigen-solve gives both the verdict and the radii
         classes, poles, _ = ModeFamily(problem, F).classify(lams)
         radii = np.max(np.abs(poles), axis=1)
@@ -135,6 +140,7 @@ def directed_stability(problem, F, max_block=DENSE_BLOCK_MAX):
     worst = complex(lams[k]) if lams.size else complex("nan")
     if not complete:
         return DirectedStability(None if modes_stable else False, float(radii[k]), worst,
-                                 "modes of the components up to max_block only")
+                                 "modes of the components up to max_block only", multiplicity)
     return DirectedStability(modes_stable, float(radii[k]), worst,
-                             "every mode, eigenvalues by strongly connected component")
+                             "every mode, eigenvalues by strongly connected component",
+                             multiplicity)

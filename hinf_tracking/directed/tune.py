@@ -27,10 +27,13 @@ from .links import largest_link_norm, link_norms
 from .norm import directed_network_norm
 from .stability import directed_stability
 
-__all__ = ["tune_directed", "minimise_link_norm", "MAX_TUNED_ENTRIES"]
+__all__ = ["tune_directed", "minimise_link_norm", "MAX_TUNED_ENTRIES", "MAX_TUNED_STATES"]
 
 #: Nelder–Mead is used up to this many entries of F
 MAX_TUNED_ENTRIES = 12
+#: the designs tune the gain on networks up to this many states (every step is
+#: an exact network norm: about 1 s at 300 states on this project's machine)
+MAX_TUNED_STATES = 450
 
 
 def _radius_bound(problem, F0, radius_max):
