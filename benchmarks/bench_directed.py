@@ -3,7 +3,7 @@
 Graphs: the predecessor-following platoon (``platoon_adjacency``), the directed
 ring with ``max(1, N // 10)`` pins (``directed_ring_adjacency``) and the random
 digraph (``random_directed_adjacency(N, in_degree=3, seed=0)``: each follower
-hears about 3 others plus a chain), for N = 10, 100, 1,000 and 10⁴ followers,
+hears about 3 others plus a chain), for N = 10, 100, 300, 1,000 and 10⁴ followers,
 with the paper's leader and printed F.  Each measurement runs in its own
 interpreter (``_isolate.run_case``) under a wall-clock guard:
 
@@ -14,8 +14,11 @@ interpreter (``_isolate.run_case``) under a wall-clock guard:
 * ``disk_synthesize(prob)``: certified γ, achieved norm and its kind, time, or
   the error message.
 
-``route="auto"`` is "direct" up to 150 followers (450 states) and "sparse"
-above, so the auto result is the direct row or the sparse row of the table.
+``route="auto"`` is "direct" up to 33 followers (100 states) and "sparse"
+above (its upper end from the level-set test up to 1,200 states), and
+"direct" again up to 150 followers when the level-set test does not apply
+(the platoon above 30 cars); so the auto result is the direct row or the
+sparse row of the table.
 The N = 10⁴ cases of a family are not run when its N = 1,000 case took more
 than `SKIP_AFTER_S`.  Also: the platoon's exact norms (direct route) for 5-100
 cars and the per-link norm ``link_norms(prob, F)[0]["norm"]``.
@@ -38,7 +41,7 @@ import numpy as np
 from _isolate import run_case
 from common import F_PAPER, HERE, ht, machine
 
-SIZES = (10, 100, 1000, 10000)
+SIZES = (10, 100, 300, 1000, 10000)
 QUICK_SIZES = (10, 100)
 FAMILIES = ("platoon", "ring", "random")
 #: the direct route (AB13DD on the stacked system) is run up to this many followers
@@ -46,7 +49,7 @@ DIRECT_MAX = 200
 #: skip a family's N = 10⁴ cases when its N = 1,000 case took longer (s)
 SKIP_AFTER_S = 120.0
 #: wall-clock guard of one case (s), by size; 10⁴: 2 x the 60 s target + 10 s
-GUARD_S = {10: 120, 100: 180, 1000: 300, 10000: 130}
+GUARD_S = {10: 120, 100: 180, 300: 180, 1000: 300, 10000: 130}
 PLATOON_CARS = (5, 10, 25, 50, 100)
 MARKER = "issue23"
 TITLE = "## Directed follower graphs (issue 23)"
