@@ -197,3 +197,16 @@ def test_an_ill_conditioned_cluster_is_unreliable_not_wrong():
     ref = hinfnorm_abcd(A, B, C, D, 0)[0]
     res = level_set_bracket(A, B, C, D, 0)
     assert ref <= res.upper and res.lower <= ref * (1 + 1e-9)
+
+
+def test_hinfnorm_is_not_low_where_ab13dd_is():
+    import control as ct
+    import hinf_tracking as ht
+
+    A, B, C, D = _family("non-normal-30", np.random.default_rng(697), True)
+    ab13dd = hinfnorm_abcd(A, B, C, D, True)[0]
+    norm, fpeak = ht.hinfnorm(ct.ss(A, B, C, D, True))
+    # σ_max at 0.124244 rad: 5.94633436911 (60 digits); the verified norm is at
+    # least that, and is σ_max at its own frequency
+    assert norm >= 5.9463343 > ab13dd * (1 + 1e-4)
+    assert sigma_max_function(A, B, C, D, True)(fpeak) == pytest.approx(norm, rel=1e-12)

@@ -65,6 +65,17 @@ continuous time, as python-control's own :func:`control.linfnorm` and
 :func:`control.system_norm` do (``isctime()`` is True for ``dt=None``); ``dt=0``
 is continuous time; ``True`` or a positive float is discrete time.
 
+Verification
+------------
+:func:`hinfnorm` then checks AB13DD's value by the level-set tests of
+:mod:`hinf_tracking.lti.level_set` at its level (systems of at most
+:data:`VERIFY_MAX_STATES` states, at most three eigenproblems): where σ_max is
+found above it by more than ``2 tol``, that value and its frequency are
+returned.  AB13DD was measured 3.4e-4 low on a 6-state discrete realisation
+with cond(T) = 1e8 (5.9443380 where σ_max reaches 5.9463344;
+tests/test_level_set.py).  The loops over many small systems
+(:func:`hinfnorm_abcd`, the mode norms) do not verify.
+
 Peak frequency
 --------------
 ``fpeak`` is in rad per time unit: rad/sample for ``dt=True``, rad/s
@@ -88,11 +99,11 @@ from .._validation import (as_dt_value, as_stability_tol, as_tol, check_finite,
                            is_discrete_dt)
 from ..exceptions import (NormComputationError, NormOverflowWarning, NotLTIError, ParameterError,
                           SolverNotInstalledError)
-from .level_set import balanced_states, sigma_max_function
+from .level_set import balanced_states, level_set_bracket, sigma_max_function
 from .stability import BOUNDARY, STABLE, UNSTABLE, is_stable, pole_classes
 
 __all__ = ["hinfnorm", "is_stable", "pole_classes", "STABLE", "BOUNDARY", "UNSTABLE",
-           "POLISH_DISTANCE", "RAW_PEAK_SHORTFALL", "AB13DD_MIN_TOL"]
+           "POLISH_DISTANCE", "RAW_PEAK_SHORTFALL", "AB13DD_MIN_TOL", "VERIFY_MAX_STATES"]
 
 
 def _slycot(name):
@@ -142,7 +153,7 @@ def _peak_search(A, B, C, D, discrete):
 
 
 def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability=True,
-                  polish=True):
+                  polish=True, verify=False):
     """H∞ norm and peak frequency of the realisation (A, B, C, D).
 
     ``dt`` is None or 0 for continuous time, True or a positive float for
@@ -151,7 +162,9 @@ def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability
     With ``check_stability=False`` the caller vouches that A is stable by the
     package's rule (it has classified a whole batch of eigenvalues at once)
     and AB13DD is called directly.  ``polish=False`` skips the refinement of
-    AB13DD's peak near the boundary (:data:`POLISH_DISTANCE`).
+    AB13DD's peak near the boundary (:data:`POLISH_DISTANCE`).  ``verify=True``
+    checks AB13DD's value by the level-set test (:data:`VERIFY_MAX_STATES`;
+    :func:`hinfnorm` does).
 
     Raises
     ------
@@ -166,7 +179,7 @@ def hinfnorm_abcd(A, B, C, D, dt, tol=1e-10, stability_tol=None, check_stability
     discrete = is_discrete_dt(dt)
     with small_dense(arrays[0].shape[0]):   # one BLAS thread: see hinf_tracking._threads
         return _hinfnorm_abcd(*arrays, discrete, dt, tol, stability_tol, check_stability,
-                              polish)
+                              polish, verify)
 
 
 def _exponent(x):
@@ -214,7 +227,21 @@ def _scaled(A, B, C, D, discrete):
     return balanced, plain, eb + ec + ed, alpha
 
 
-def _hinfnorm_abcd(A, B, C, D, discrete, dt, tol, stability_tol, check_stability, polish):
+def _verified(A, B, C, D, discrete, gpeak, fpeak, tol):
+    """AB13DD's peak, or the larger σ_max that level-set tests at its level find
+    (:data:`VERIFY_MAX_STATES`): only a rise above ``(1 + 2 tol)`` counts."""
+    if A.shape[0] > VERIFY_MAX_STATES or not np.isfinite(fpeak) or gpeak <= 0:
+        return gpeak, fpeak
+    res = level_set_bracket(A, B, C, D, True if discrete else 0, lower=gpeak, fpeak=fpeak,
+                            rtol=max(10 * tol, AB13DD_MIN_TOL), max_levels=VERIFY_LEVELS,
+                            check_stability=False)
+    if res.lower > gpeak * (1 + 2 * max(tol, AB13DD_MIN_TOL)):
+        return res.lower, res.fpeak
+    return gpeak, fpeak
+
+
+def _hinfnorm_abcd(A, B, C, D, discrete, dt, tol, stability_tol, check_stability, polish,
+                   verify):
     n = A.shape[0]
     p, m = D.shape
     if n and check_stability:
@@ -232,6 +259,8 @@ def _hinfnorm_abcd(A, B, C, D, discrete, dt, tol, stability_tol, check_stability
         gpeak, fpeak = _peak_search(A, B, C, D, discrete)
     elif polish and np.isfinite(fpeak):
         gpeak, fpeak = polish_peak(A, B, C, D, discrete, gpeak, fpeak)
+    if verify:
+        gpeak, fpeak = _verified(A, B, C, D, discrete, gpeak, fpeak, tol)
     return _unscaled(gpeak, fpeak, exponent, alpha if not discrete else 1.0 / as_dt_value(dt))
 
 
@@ -260,6 +289,10 @@ def raw_peak_abcd(A, B, C, D, dt, tol=1e-10):
 #: measured to return a local peak, up to 1 % low, on 2 of 300 random MIMO systems
 #: of orders 1-5 (none at 1e-10, where the same systems agree with a sweep)
 AB13DD_MIN_TOL = 1e-10
+#: :func:`hinfnorm` checks AB13DD's value by level-set tests up to this many
+#: states, with at most VERIFY_LEVELS eigenproblems (module docstring)
+VERIFY_MAX_STATES = 200
+VERIFY_LEVELS = 3
 
 
 def _ab13dd(A, B, C, D, discrete, tol):
@@ -410,4 +443,4 @@ def hinfnorm(sys, tol=1e-10, stability_tol=None):
         return np.array(results, dtype=float).reshape(len(results), 2)
     ss = _as_statespace(sys)
     dt = ss.dt if is_discrete_dt(ss.dt) else None
-    return hinfnorm_abcd(ss.A, ss.B, ss.C, ss.D, dt, tol, stability_tol)
+    return hinfnorm_abcd(ss.A, ss.B, ss.C, ss.D, dt, tol, stability_tol, verify=True)
