@@ -316,3 +316,30 @@ def test_an_unstable_network_has_norm_inf_on_both_routes():
     for route in ("direct", "sparse"):
         res = directed_network_norm(prob, F, route=route)
         assert res.kind == "exact" and np.isinf(res.value)
+
+
+def test_an_evaluation_beyond_the_float_range_claims_nothing():
+    from hinf_tracking.directed._sparse_transfer import SparseTransfer, sigma_or_nan
+
+    transfer = SparseTransfer(np.array([[0.5]]), [[1e200]], [[1e200]], 1)
+    assert np.isnan(sigma_or_nan(transfer, 0.0))
+    assert np.isnan(sigma_or_nan(transfer, 0.0, exact=True))
+
+
+def test_the_top_eigenvector_survives_lapack_s_subset_routine():
+    # found by the benchmark: disk_synthesize on a 300-car platoon raised IndexError,
+    # since eigh(subset_by_index=...) returned no vector for this Gram matrix T^H T
+    # (the design's, saved from that run; its largest eigenvalue 0.050625 is repeated)
+    import os
+
+    import scipy.sparse as sp
+
+    from hinf_tracking.directed._sparse_transfer import top_eigenvector
+
+    d = np.load(os.path.join(os.path.dirname(__file__), "data", "eigh_subset_failure.npz"))
+    n = int(d["n"])
+    G = sp.coo_matrix((d["data"], (d["row"], d["col"])), shape=(n, n)).toarray()
+    v = top_eigenvector(G)
+    top = np.linalg.eigvalsh(G)[-1]
+    assert np.linalg.norm(v) == pytest.approx(1.0)
+    assert np.real(v.conj() @ G @ v) == pytest.approx(top, rel=1e-12)

@@ -119,8 +119,9 @@ class SparseTransfer:
         T = (X.reshape(self.blocks, -1, m_in).transpose(0, 2, 1)
              @ self.C_hat.T).transpose(0, 2, 1).reshape(-1, m_in)
         G = T.conj().T @ T
-        _, vec = sla.eigh(G, subset_by_index=[m_in - 1, m_in - 1])
-        return float(np.linalg.norm(T @ vec[:, 0]))
+        if not np.all(np.isfinite(G)):             # beyond the float range: no bound
+            raise np.linalg.LinAlgError("T(z)ᴴ T(z) overflows")
+        return float(np.linalg.norm(T @ top_eigenvector(G)))
 
     def _lanczos_sigma(self, lu, m_in):
         """Largest singular value by Golub-Kahan-Lanczos, warm-started (module docstring)."""
@@ -143,6 +144,22 @@ class SparseTransfer:
                 break
         self._v = v
         return float(value)
+
+
+def top_eigenvector(G):
+    """A unit eigenvector of the largest eigenvalue of the Hermitian G.
+
+    LAPACK's subset routine (``eigh(subset_by_index=...)``) returned no vector
+    at all for the Gram matrix of a 300-car platoon's design, whose largest
+    eigenvalue is repeated many times (tests/data/eigh_subset_failure.npz);
+    the full decomposition is the fallback.
+    """
+    n = G.shape[0]
+    _, vec = sla.eigh(G, subset_by_index=[n - 1, n - 1])
+    if vec.shape[1] == 0:
+        _, vecs = np.linalg.eigh(G)
+        vec = vecs[:, -1:]
+    return vec[:, 0]
 
 
 def _bidiagonal_lanczos(matvec, rmatvec, v, steps, tol):
