@@ -210,3 +210,46 @@ def test_hinfnorm_is_not_low_where_ab13dd_is():
     # least that, and is σ_max at its own frequency
     assert norm >= 5.9463343 > ab13dd * (1 + 1e-4)
     assert sigma_max_function(A, B, C, D, True)(fpeak) == pytest.approx(norm, rel=1e-12)
+
+
+# -- cases found by a review (each once returned an upper end below a σ_max value) --
+
+def _holds(A, B, C, D, dt, w):
+    A, B, C, D = (np.atleast_2d(np.asarray(X)) for X in (A, B, C, D))
+    res = level_set_bracket(A, B, C, D, dt)
+    value = sigma_max_function(A, B, C, D, dt)(w)
+    assert value <= res.upper * (1 + 1e-9), (res, value)
+    return res
+
+
+def test_a_pole_near_the_cayley_point_does_not_hide_a_crossing():
+    # a slow pole at z = 1 - 1e-5 and the peak near θ = 2.5: with the pencil's
+    # backward error as the model, the crossings were dropped (upper 58.774172
+    # where σ_max(2.49996) = 58.774695)
+    c, s = 0.99 * np.cos(2.5), 0.99 * np.sin(2.5)
+    A = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1 - 1e-5]])
+    _holds(A, [[1.0], [0.5], [1.0]], [[1.0, 0.3, 1e-5]], [[0.0]], True, 2.49996)
+
+
+def test_a_level_just_above_the_feedthrough_does_not_hide_a_crossing():
+    # the start at ‖D‖ = 1.1 (R tiny): upper 1.1000011 where σ_max(0.7952) = 1.2331
+    _holds([[-0.2, 0.9], [0.5, 0.5]], [[-0.5], [0.1]], [[0.2, -0.6]], [[-1.1]], True, 0.7952)
+
+
+def test_a_complex_system_is_not_made_real():
+    # TB01ID dropped the imaginary parts: upper 3.11 where σ_max(-2.0) = 10
+    A = np.array([[0.9 * np.exp(-2.0j)]])
+    res = _holds(A, [[1.0]], [[1.0]], [[0.0]], True, -2.0)
+    assert res.lower == pytest.approx(10.0, rel=1e-9)
+
+
+def test_a_lower_end_without_its_frequency_and_an_infinite_value():
+    A = np.array([[0.5, 0.6], [-0.6, 0.5]])
+    B, C, D = np.array([[1.0], [0.0]]), np.array([[1.0, 0.0]]), np.zeros((1, 1))
+    ref = hinfnorm_abcd(A, B, C, D, True)[0]
+    res = level_set_bracket(A, B, C, D, True, lower=0.5)
+    assert res.lower <= ref * (1 + 1e-9) <= res.upper * (1 + 2e-9)
+    true = sigma_max_function(A, B, C, D, True)
+    res = level_set_bracket(A, B, C, D, True, check_stability=False,
+                            sigma=lambda w: true(w) if w == 0.0 else float("inf"))
+    assert np.isinf(res.upper) and res.lower == pytest.approx(true(0.0))

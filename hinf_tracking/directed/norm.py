@@ -179,7 +179,8 @@ def _sparse(problem, F, rtol, t0, certify, level_set_states, fallback_states=0):
     upper, source = float("inf"), "none (no disk certificate for this gain)"
     if level_set and 0 < low < np.inf:
         bracket = _level_set(problem, F, transfer, low, w, rtol)
-        low, w = bracket.lower, bracket.fpeak * as_dt_value(problem.dt)
+        if np.isfinite(bracket.fpeak):
+            low, w = bracket.lower, bracket.fpeak * as_dt_value(problem.dt)
         if np.isfinite(bracket.upper):
             upper, source = bracket.upper, (
                 f"level-set test at {bracket.upper:.10g} ({bracket.levels} eigenproblems "

@@ -18,14 +18,19 @@ __all__ = []  # private module
 #: eigenvalues this close to the boundary are candidate crossings (discrete:
 #: ``| |z| - 1 |``; continuous: ``|Re s|`` relative to ``|s|``; module docstring)
 CANDIDATE_GAP = 1e-4
-#: c in the rounding level ``c · eps · cond(R)`` of the level-set pencil's entries
+#: c in the error ``c · eps · cond(R) [cond(K2)] ‖W‖`` of the level-set matrix W
 ROUNDING_FACTOR = 10.0
-#: a suspect eigenvalue (distance to the boundary within this times its error)
-#: is a candidate when σ_min of the pencil at its boundary point is within this
-#: times the pencil's backward error
+#: above this cond(M + aL) for both a = ±1, the Cayley point a = i is tried (a
+#: peak at θ = 0 and a pole near θ = π: no real a is far from both), and taken
+#: when its cond(M + aL) is COMPLEX_GAIN times smaller
+CAYLEY_COND = 1e3
+COMPLEX_GAIN = 100.0
+#: a suspect eigenvalue (distance to the boundary within OFF_MARGIN times its
+#: error) is a candidate when σ_min(W - s I) at its boundary point s is within
+#: this times the error of W
 PSEUDO_MARGIN = 10.0
-#: a resolved candidate farther from the boundary than this times its error
-#: (itself an over-estimate: c = 10 and the 1-norm in the backward error) is off it
+#: a resolved eigenvalue farther from the boundary than this times its error
+#: (itself an over-estimate: c = 10 and 1-norms) is off it
 OFF_MARGIN = 3.0
 #: inverse-iteration steps of that σ_min estimate
 INVERSE_STEPS = 4
@@ -34,9 +39,9 @@ MAX_SUSPECTS = 64
 #: the test is unreliable when a candidate's position error is above this share
 #: of the least damping of A (1 - |λ| in discrete time, |Re λ| in continuous
 #: time; the width of the sharpest possible peak): a crossing pair hidden in
-#: that error is an arc of at most 4e-4 of the peak's width, where the peak
-#: rises above the level by about 1e-7 of it
-POSITION_SHARE = 1e-4
+#: that error is an arc of at most 1.2e-3 of the peak's width, where the peak
+#: rises above the level by about 2e-7 of it
+POSITION_SHARE = 3e-4
 
 
 def reduced_matrices(A, B, C, D, gamma):
@@ -57,37 +62,48 @@ def reduced_matrices(A, B, C, D, gamma):
     return Abar, B @ Rinv_Bh, C.conj().T @ S @ C, cond
 
 
-def cayley_point(near):
-    """``a`` (``|a| = 1``) of the Cayley map ``s = (z - a)/(z + a)``, which sends
-    ``z = -a`` to infinity: the end of [0, π] farther from the angle `near`
-    where crossings are expected (π when none is given)."""
-    return 1.0 if near is None or abs(near) <= np.pi / 2 else -1.0
+def boundary_matrix(A, B, C, D, gamma, discrete):
+    """The level-set matrix at γ: W, whose eigenvalues s are on the imaginary
+    axis exactly at the crossings, the error ε_W with which W is formed and its
+    eigenvalues computed, and the Cayley point a (None in continuous time).
 
-
-def boundary_matrix(A, B, C, D, gamma, near):
-    """The level-set problem at γ: the pencil ``K1 - s K2`` whose eigenvalues s
-    are on the imaginary axis exactly at the crossings (the Hamiltonian with
-    ``K2 = I``, or the Cayley transform of the symplectic pencil when `near`
-    is not False), ``W = K2⁻¹ K1``, ``K2⁻¹`` (None for I), the Cayley point a
-    and the rounding level ``c eps cond(R)`` of the entries."""
+    Continuous time: the Hamiltonian, formed to ``c eps cond(R) ‖H‖``.
+    Discrete time: ``W = (M + aL)⁻¹ (M - aL)`` for the a in {1, -1} with the
+    better conditioned ``K2 = M + aL`` (an eigenvalue of the pencil near -a
+    makes it ill-conditioned), or ``a = i`` (a complex W) when both have
+    cond(K2) above :data:`CAYLEY_COND` and it does :data:`COMPLEX_GAIN` times
+    better; W is formed to ``c eps cond(R) cond(K2) ‖W‖`` (the inverse is not
+    backward stable for the pencil, so the error is W's own).
+    """
     Abar, G, Q, cond = reduced_matrices(A, B, C, D, gamma)
     n = A.shape[0]
     eye, zero = np.eye(n), np.zeros((n, n))
     AbarH = Abar.conj().T
     level = ROUNDING_FACTOR * EPS * cond
-    if near is False:
-        H = np.block([[Abar, G], [-Q, -AbarH]])
-        return H, H, None, None, None, level
-    a = cayley_point(near)
+    if not discrete:
+        W = np.block([[Abar, G], [-Q, -AbarH]])
+        return W, level * float(np.linalg.norm(W, 1)), None
     M = np.block([[Abar, G], [zero, eye]])
     L = np.block([[eye, zero], [Q, AbarH]])
-    K1, K2 = M - a * L, M + a * L
-    try:
-        inv = np.linalg.inv(K2)
-    except np.linalg.LinAlgError:          # -a is an eigenvalue of the pencil
-        raise NormComputationError("the level-set pencil has an eigenvalue at the "
-                                   "Cayley point") from None
-    return inv @ K1, K1, K2, inv, a, level
+    best = None
+    for a in (1.0, -1.0, 1j):
+        if a == 1j and best is not None and best[0] <= CAYLEY_COND:
+            break                              # a real W is good enough
+        K2 = M + a * L
+        try:
+            inv = np.linalg.inv(K2)
+        except np.linalg.LinAlgError:          # -a is an eigenvalue of the pencil
+            continue
+        kappa = float(np.linalg.norm(K2, 1) * np.linalg.norm(inv, 1))
+        # a complex W costs about 3x the real one: taken only when much better
+        better = best is None or kappa * (COMPLEX_GAIN if a == 1j else 1.0) < best[0]
+        if np.isfinite(kappa) and better:
+            best = (kappa, a, inv)
+    if best is None:
+        raise NormComputationError("the level-set pencil has eigenvalues at z = ±1 and -i")
+    kappa, a, inv = best
+    W = inv @ (M - a * L)
+    return W, level * kappa * float(np.linalg.norm(W, 1)), a
 
 
 def on_boundary(s, a):
@@ -104,63 +120,43 @@ def on_boundary(s, a):
     return np.abs(np.abs(z) - 1.0), np.angle(z), foot, factor, z
 
 
-class Pencil:
-    """``K1 - s K2`` with the rounding level of its entries: the backward error
-    ``level (‖K1‖ + |s| ‖K2‖)`` of an eigenvalue s (W's eigensolver and the
-    solve that formed W are backward stable for the pencil)."""
-
-    def __init__(self, K1, K2, inv, level):
-        self.K1, self.K2, self.inv, self.level = K1, K2, inv, level
-        self.n1 = float(np.linalg.norm(K1, 1))
-        self.n2 = 1.0 if K2 is None else float(np.linalg.norm(K2, 1))
-
-    def error(self, s):
-        return self.level * (self.n1 + np.abs(s) * self.n2)
-
-    def left(self, Y):
-        """W's left eigenvectors as the pencil's: ``K2⁻ᴴ Y``."""
-        return Y if self.inv is None else self.inv.conj().T @ Y
-
-    def reaches(self, foot):
-        """Whether the pencil's rounding-level pseudospectrum reaches the boundary
-        point `foot`: ``σ_min(K1 - foot K2) <= PSEUDO_MARGIN error(foot)``, σ_min
-        from one LU by inverse iteration on ``(XᴴX)⁻¹`` (:data:`INVERSE_STEPS`
-        steps).  The iteration can only under-estimate ‖X⁻¹‖, so it
-        over-estimates σ_min; the margin covers that (near a defective
-        eigenvalue the smallest singular value is far below the next one, where
-        the iteration converges fast)."""
-        X = self.K1 - foot * (np.eye(self.K1.shape[0]) if self.K2 is None else self.K2)
-        try:
-            lu = sla.lu_factor(X, check_finite=False)
-        except (np.linalg.LinAlgError, ValueError):
-            return True
-        v = np.random.default_rng(0).standard_normal(X.shape[0]) + 0j
-        growth = 0.0
-        with np.errstate(all="ignore"):
-            for _ in range(INVERSE_STEPS):
-                v /= np.linalg.norm(v)
-                v = sla.lu_solve(lu, sla.lu_solve(lu, v, check_finite=False), trans=2,
-                                 check_finite=False)
-                growth = np.sqrt(np.linalg.norm(v))        # ≈ ‖X⁻¹‖ from (XᴴX)⁻¹
-        return not np.isfinite(growth) or 1.0 / growth <= PSEUDO_MARGIN * self.error(foot)
-
-
-def candidates(W, pencil, a):
-    """The eigenvalues that may lie on the boundary (level_set_crossings's
-    docstring): frequencies, positions, first-order errors, distances to the
-    boundary, right, left and pencil-left eigenvectors, and backward errors
-    (times |dz/ds|), sorted by frequency."""
-    s, left, right = sla.eig(W, left=True, right=True, check_finite=False)
-    Yt = pencil.left(left)
-    backward = pencil.error(s)
+def reaches_boundary(W, foot, error):
+    """Whether the ε_W-pseudospectrum of W reaches the boundary point `foot`:
+    ``σ_min(W - foot I) <= PSEUDO_MARGIN ε_W``, σ_min from one LU by inverse
+    iteration on ``(XᴴX)⁻¹`` (:data:`INVERSE_STEPS` steps).  The iteration can
+    only under-estimate ‖X⁻¹‖, so it over-estimates σ_min; the margin covers
+    that (near a defective eigenvalue the smallest singular value is far below
+    the next one, where the iteration converges fast)."""
+    X = W - foot * np.eye(W.shape[0])
+    try:
+        lu = sla.lu_factor(X, check_finite=False)
+    except (np.linalg.LinAlgError, ValueError):
+        return True
+    v = np.random.default_rng(0).standard_normal(X.shape[0]) + 0j
+    growth = 0.0
     with np.errstate(all="ignore"):
-        cond = np.linalg.norm(Yt, axis=0) / np.abs(np.sum(left.conj() * right, axis=0))
+        for _ in range(INVERSE_STEPS):
+            v /= np.linalg.norm(v)
+            v = sla.lu_solve(lu, sla.lu_solve(lu, v, check_finite=False), trans=2,
+                             check_finite=False)
+            growth = np.sqrt(np.linalg.norm(v))        # ≈ ‖X⁻¹‖ from (XᴴX)⁻¹
+    return not np.isfinite(growth) or 1.0 / growth <= PSEUDO_MARGIN * error
+
+
+def candidates(W, error, a):
+    """The eigenvalues that may lie on the boundary (level_set_crossings's
+    docstring): frequencies, positions, first-order errors ``κ_k ε_W`` (times
+    |dz/ds|), distances to the boundary, right and left eigenvectors and
+    |dz/ds|, sorted by frequency."""
+    s, left, right = sla.eig(W, left=True, right=True, check_finite=False)
+    with np.errstate(all="ignore"):
+        kappa = 1.0 / np.abs(np.sum(left.conj() * right, axis=0))     # unit vectors
     gap, where, foot, factor, point = on_boundary(s, a)
-    moved = cond * backward * factor
+    moved = kappa * error * factor
     scale = np.ones(s.size) if a is not None else \
-        np.abs(s) + np.sqrt(EPS) * pencil.n1
+        np.abs(s) + np.sqrt(EPS) * float(np.linalg.norm(W, 1))
     in_band = np.isfinite(gap) & (gap <= CANDIDATE_GAP * scale)
-    suspect = np.flatnonzero(~in_band & np.isfinite(foot) & ~(gap > PSEUDO_MARGIN * moved))
+    suspect = np.flatnonzero(~in_band & np.isfinite(foot) & ~(gap > OFF_MARGIN * moved))
     if suspect.size > MAX_SUSPECTS:
         raise Unreliable(
             f"the level-set test is unreliable: {suspect.size} eigenvalues could have been "
@@ -168,20 +164,17 @@ def candidates(W, pencil, a):
             np.sort(where[in_band]), widen=False)
     keep = in_band.copy()
     for k in suspect:
-        conj = np.isrealobj(W) and foot[k].imag < 0
-        keep[k] = pencil.reaches(foot[k].conjugate() if conj else foot[k])
+        keep[k] = reaches_boundary(W, foot[k], error)
     k = np.flatnonzero(keep)
     k = k[np.argsort(where[k])]
-    return (where[k], point[k], moved[k], gap[k], right[:, k], left[:, k], Yt[:, k],
-            backward[k] * factor[k])
+    return where[k], point[k], moved[k], gap[k], right[:, k], left[:, k], factor[k]
 
 
-def projector_norm(X, Y, Yt):
-    """``‖X (YᴴX)⁻¹ Ỹᴴ‖₂`` for a group of eigenvalues (right X, left Y of W, and
-    Ỹ those of the pencil): the condition number of the group's mean under a
-    perturbation of the pencil (Kato; Stewart & Sun, ch. V)."""
+def projector_norm(X, Y):
+    """``‖X (YᴴX)⁻¹ Yᴴ‖₂`` for a group of eigenvalues (unit right X and left Y):
+    the condition number of the group's mean (Kato; Stewart & Sun, ch. V)."""
     _, rx = np.linalg.qr(X)
-    _, ry = np.linalg.qr(Yt)
+    _, ry = np.linalg.qr(Y)
     try:
         core = rx @ np.linalg.solve(Y.conj().T @ X, ry.conj().T)
     except np.linalg.LinAlgError:
@@ -189,7 +182,7 @@ def projector_norm(X, Y, Yt):
     return float(np.linalg.norm(core, 2))
 
 
-def grouped(cand, limit):
+def grouped(cand, error, limit):
     """The frequencies of the candidates that may be crossings.
 
     Candidates whose first-order error discs overlap (distance at most twice
@@ -203,7 +196,7 @@ def grouped(cand, limit):
     Unreliable (with the kept frequencies as guesses) when a kept candidate or
     group is placed worse than `limit`.
     """
-    w, point, moved, gap, X, Y, Yt, backward = cand
+    w, point, moved, gap, X, Y, factor = cand
     if w.size == 0:
         return w
     apart = np.abs(np.diff(point)) > 2.0 * (moved[1:] + moved[:-1])
@@ -214,7 +207,7 @@ def grouped(cand, limit):
                 continue                                # resolved, and off the boundary
             err = moved[g[0]]
         else:
-            mean_err = projector_norm(X[:, g], Y[:, g], Yt[:, g]) * float(np.max(backward[g]))
+            mean_err = projector_norm(X[:, g], Y[:, g]) * error * float(np.max(factor[g]))
             err = max(mean_err, float(np.ptp(w[g])) / 2)
         kept.extend(w[g].tolist())
         if not err <= limit and (worst is None or err > worst[1]):

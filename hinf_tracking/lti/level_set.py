@@ -15,21 +15,26 @@ eigenvalue lies on the boundary: σ_max is continuous, so a peak above γ
 crosses γ.
 
 The discrete pencil ``M - zL`` is turned into one standard eigenproblem by a
-Cayley map ``s = (z - a)/(z + a)`` with ``a = ±1`` (the point ``z = -a`` that
-goes to infinity is the end of [0, π] farther from the expected peak): its
-eigenvalues s are those of ``W = (M + aL)⁻¹ (M - aL)``, and the circle becomes
-the imaginary axis.  On this machine a standard eigenproblem of order 2n was
-3× (n = 300) to 16× (n = 1,200) faster than the QZ algorithm on the pencil.
+Cayley map ``s = (z - a)/(z + a)`` with ``a = ±1``: its eigenvalues s are those
+of ``W = (M + aL)⁻¹ (M - aL)``, and the circle becomes the imaginary axis.  The
+a with the better conditioned ``M + aL`` is taken (an eigenvalue of the pencil
+near ``z = -a`` makes it ill-conditioned), or ``a = i`` when both are poor (a
+peak at θ = 0 and a pole near θ = π).  On this machine a standard
+eigenproblem of order 2n was 3× (n = 300) to 16× (n = 1,200) faster than the
+QZ algorithm on the pencil.
 
 **Which eigenvalues may be on the boundary** (the rule, stated once here).
-The eigensolver and the solve that formed W are backward stable for the
-pencil ``K1 - sK2``, so an eigenvalue s may have moved by its first-order
-error ``κ(s) · c eps cond(R) (‖K1‖ + |s| ‖K2‖)`` (κ from its left and right
-eigenvectors).  An eigenvalue is a *candidate* when it is within
-:data:`CANDIDATE_GAP` of the boundary, or when its distance is within ten
-times its error and the rounding-level pseudospectrum of the pencil reaches
-the boundary point nearest to it (σ_min of ``K1 - s K2`` there, by inverse
-iteration).  Candidates whose error discs overlap are not resolved from each
+W is formed to ``ε_W = c eps cond(R) ‖W‖`` in continuous time and to
+``c eps cond(R) cond(M + aL) ‖W‖`` in discrete time (the inverse is not
+backward stable for the pencil; a pencil error model without cond(M + aL)
+dropped true crossings of systems with a pole near ``z = -a`` or with γ just
+above ‖D‖, found by a review), so an eigenvalue s may have moved by its
+first-order error ``κ(s) ε_W`` (κ from its unit left and right eigenvectors).
+An eigenvalue is a *candidate* when it is within :data:`CANDIDATE_GAP` of the
+boundary, or when its distance is within three times its error and the
+ε_W-pseudospectrum of W reaches the boundary point nearest to it (σ_min of
+``W - sI`` there, by inverse iteration; at most :data:`MAX_SUSPECTS` such
+checks).  Candidates whose error discs overlap are not resolved from each
 other and form one group (the pair z, 1/z̄ that the two crossings of a peak
 become when γ is just above it; or crossings closer than rounding resolves);
 the group locates crossings to the larger of the error of its mean (the norm
@@ -75,13 +80,13 @@ import scipy.linalg as sla
 from .._threads import small_dense
 from .._validation import as_dt_value, as_positive_int, check_finite, is_discrete_dt
 from ..exceptions import NormComputationError, ParameterError
-from ._crossings import (CANDIDATE_GAP, POSITION_SHARE, Pencil, Unreliable,
+from ._crossings import (CANDIDATE_GAP, MAX_SUSPECTS, POSITION_SHARE, Unreliable,
                          boundary_matrix, candidates, grouped)
 from .stability import is_stable
 
 __all__ = ["LevelSetBracket", "level_set_crossings", "level_set_bracket",
            "sigma_max_function", "balanced_states", "CANDIDATE_GAP", "POSITION_SHARE",
-           "MAX_WIDTH"]
+           "MAX_SUSPECTS", "MAX_WIDTH"]
 
 #: an unreliable level is widened this many times, up to MAX_WIDTH (relative)
 WIDEN = 100.0
@@ -114,8 +119,9 @@ def sigma_max_function(A, B, C, D, dt):
 
 
 def balanced_states(A, B, C):
-    """The states balanced by SLICOT TB01ID, a diagonal similarity (unchanged if it
-    fails or overflows: balancing is an optimisation, never a requirement).
+    """The states balanced by SLICOT TB01ID, a diagonal similarity (unchanged for
+    complex data, or if it fails or overflows: balancing is an optimisation,
+    never a requirement).
 
     Examples
     --------
@@ -127,6 +133,8 @@ def balanced_states(A, B, C):
     True
     """
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    if not all(np.isrealobj(X) for X in (A, B, C)):
+        return A, B, C                  # TB01ID is real: it would drop imaginary parts
     try:
         from slycot import tb01id
 
@@ -147,17 +155,17 @@ def _least_damping(A, discrete):
     return float(np.min(np.abs(1.0 - np.abs(ev)) if discrete else np.abs(ev.real)))
 
 
-def level_set_crossings(A, B, C, D, gamma, dt, near=None):
+def level_set_crossings(A, B, C, D, gamma, dt):
     """The candidate boundary crossings of the level γ, sorted (module docstring).
 
     Discrete time: the angles θ/dt in ``(-π/dt, π/dt]``; continuous time: ω.
     The states are balanced first (:func:`balanced_states`).  One dense
     eigenproblem of order 2n with left and right eigenvectors.  A candidate is
     an eigenvalue within :data:`CANDIDATE_GAP` of the boundary, or one that
-    rounding could have moved off it (its distance is below ten times
-    ``κ_k ε``, κ_k its condition number and ε the error of the matrix) and
-    whose rounding-level pseudospectrum reaches the boundary point nearest to
-    it.  An empty result means γ is not a singular value on the boundary.
+    rounding could have moved onto it (its distance is below three times
+    ``κ_k ε_W``, κ_k its condition number and ε_W the error of the matrix) and
+    whose ε_W-pseudospectrum reaches the boundary point nearest to it.  An
+    empty result means γ is not a singular value on the boundary.
 
     Parameters
     ----------
@@ -165,10 +173,6 @@ def level_set_crossings(A, B, C, D, gamma, dt, near=None):
     gamma : float
         The level, above σ_max(D).
     dt : None, 0, True or float
-    near : float, optional
-        Discrete time: a frequency near which crossings are expected (the
-        Cayley map's point at infinity is put at the end of [0, π/dt] farther
-        from it).
 
     Raises
     ------
@@ -190,15 +194,17 @@ def level_set_crossings(A, B, C, D, gamma, dt, near=None):
     A, B, C, D = (check_finite(np.asarray(X), name) for X, name in
                   ((A, "A"), (B, "B"), (C, "C"), (D, "D")))
     discrete = is_discrete_dt(dt)
-    step = as_dt_value(dt) if discrete else 1.0
-    known = near is not None and np.isfinite(near)
-    angle = (float(near) * step if known else None) if discrete else False
     with small_dense(A.shape[0]):
         A, B, C = balanced_states(A, B, C)
-        W, K1, K2, inv, a, level = boundary_matrix(A, B, C, D, float(gamma), angle)
-        w = grouped(candidates(W, Pencil(K1, K2, inv, level), a),
-                    POSITION_SHARE * _least_damping(A, discrete))
-    return w / step
+        limit = POSITION_SHARE * _least_damping(A, discrete)
+        return _crossings_at(A, B, C, D, float(gamma), discrete, limit) / \
+            (as_dt_value(dt) if discrete else 1.0)
+
+
+def _crossings_at(A, B, C, D, gamma, discrete, limit):
+    """:func:`level_set_crossings` on a balanced realisation, in rad/sample."""
+    W, error, a = boundary_matrix(A, B, C, D, gamma, discrete)
+    return grouped(candidates(W, error, a), error, limit)
 
 
 def _probe_points(w, discrete, period, real):
@@ -222,12 +228,15 @@ class LevelSetBracket:
     Attributes
     ----------
     lower : float
-        The largest σ_max evaluated (or σ_max(D)): a proven lower end.
+        The largest σ_max evaluated, σ_max(D) or the caller's `lower`,
+        whichever is largest: a lower end (the caller's one is taken on trust).
     upper : float
         The last level found clear, ``lower * (1 + rtol)`` or less above the
         lower end; inf when no level was found clear.
     fpeak : float
-        The frequency of `lower` (rad per time unit).
+        The frequency of `lower` (rad per time unit): inf (continuous) or NaN
+        (discrete) when `lower` is σ_max(D), NaN when it is the caller's
+        `lower` given without `fpeak`.
     levels, evaluations : int
         Eigenproblems solved and σ_max evaluated.
     seconds : float
@@ -248,39 +257,46 @@ class LevelSetBracket:
         return float((self.upper - self.lower) / self.upper) if self.upper > 0 else 0.0
 
 
-def _pole_frequencies(A, discrete, dt):
+def _pole_frequencies(A, discrete, dt, real=True):
     """The frequencies of the :data:`POLE_STARTS` least damped poles (discrete: the
     poles nearest the circle; continuous: smallest ``|Re λ| / |λ|``), where
     resonant peaks are: the starts of Bruinsma & Steinbuch's algorithm."""
     if A.shape[0] == 0:
         return []
     ev = np.linalg.eigvals(A)
+    fold = np.abs if real else (lambda x: x)
     if discrete:
         order = np.argsort(1.0 - np.abs(ev))[:POLE_STARTS]
-        return list(np.abs(np.angle(ev[order])) / as_dt_value(dt))
+        return list(fold(np.angle(ev[order])) / as_dt_value(dt))
     with np.errstate(all="ignore"):
         damping = np.where(ev == 0, 0.0, np.abs(ev.real) / np.abs(ev))
     order = np.argsort(damping)[:POLE_STARTS]
-    return list(np.abs(ev[order].imag)) + list(np.abs(ev[order]))
+    return list(fold(ev[order].imag)) + list(np.abs(ev[order]))
 
 
 def _starts(sigma, A, D, lower, fpeak, discrete, dt):
     """The first lower end: the given one, σ_max(D) (the limit at ω = ∞, and a
     lower end in discrete time too, by the maximum principle outside the disc),
-    and σ_max at ω = 0, π/dt (discrete) and at the least damped poles."""
-    best, where = (-1.0, float("nan")) if lower is None else (float(lower), float(fpeak))
+    and σ_max at ω = 0, π/dt (discrete), at the least damped poles and at
+    `fpeak`.  Returns ``(lower, fpeak, evaluations, evaluated)``: `evaluated`
+    is False when no evaluation gave a finite value (then no level can be
+    cleared: the test needs a point where σ_max is below the level)."""
+    best, where = (-1.0, float("nan")) if lower is None else \
+        (float(lower), float("nan") if fpeak is None else float(fpeak))
     d = float(sla.svdvals(D)[0]) if D.size else 0.0
     if d > best:
         best, where = d, (float("inf") if not discrete else float("nan"))
+    real = all(np.isrealobj(X) for X in (A, D))
     points = [0.0] + ([np.pi / as_dt_value(dt)] if discrete else [])
-    points += _pole_frequencies(A, discrete, dt) + ([] if fpeak is None else [float(fpeak)])
-    values = np.array([sigma(w) for w in points])
-    if np.all(np.isnan(values)):            # nothing evaluated: no point below a level
-        return float("nan"), where, len(points)
-    k = int(np.nanargmax(values))
+    points += _pole_frequencies(A, discrete, dt, real) + ([] if fpeak is None else [fpeak])
+    values = np.array([sigma(float(w)) for w in points], dtype=float)
+    finite = np.isfinite(values)
+    if not np.any(finite):
+        return best, where, len(points), False
+    k = int(np.argmax(np.where(finite, values, -np.inf)))
     if values[k] > best:
-        best, where = float(values[k]), points[k]
-    return best, where, len(points)
+        best, where = float(values[k]), float(points[k])
+    return best, where, len(points), True
 
 
 def level_set_bracket(A, B, C, D, dt, *, lower=None, fpeak=None, sigma=None, rtol=1e-6,
@@ -349,15 +365,14 @@ def level_set_bracket(A, B, C, D, dt, *, lower=None, fpeak=None, sigma=None, rto
         return LevelSetBracket(float("inf"), float("inf"), float("nan"), 0, 0,
                                time.perf_counter() - t0)
     sigma = sigma or sigma_max_function(A, B, C, D, dt)
-    low, where, evaluations = _starts(sigma, A, D, lower, fpeak, discrete, dt)
-    if np.isnan(low):
-        return LevelSetBracket(float(lower or 0.0), float("inf"), float("nan"), 0,
-                               evaluations, time.perf_counter() - t0)
-    if low <= 0.0:                                  # G = 0: no level to test
-        upper = 0.0 if not (np.any(B) and np.any(C)) else float("inf")
-        return LevelSetBracket(0.0, upper, where, 0, evaluations, time.perf_counter() - t0)
-    low, upper, where, levels, more = _iterate(A, B, C, D, dt, sigma, low, where, rtol,
-                                               max_levels)
+    low, where, evaluations, evaluated = _starts(sigma, A, D, lower, fpeak, discrete, dt)
+    if not evaluated or low <= 0.0:                 # nothing evaluated, or G = 0
+        upper = 0.0 if evaluated and not (np.any(B) and np.any(C)) else float("inf")
+        return LevelSetBracket(max(low, 0.0), upper, where, 0, evaluations,
+                               time.perf_counter() - t0)
+    with small_dense(A.shape[0]):
+        low, upper, where, levels, more = _iterate(A, B, C, D, dt, sigma, low, where, rtol,
+                                                   max_levels)
     return LevelSetBracket(low, upper, where, levels, evaluations + more,
                            time.perf_counter() - t0)
 
@@ -369,22 +384,25 @@ def _iterate(A, B, C, D, dt, sigma, low, where, rtol, max_levels):
     farther off the boundary), up to :data:`MAX_WIDTH`."""
     discrete = is_discrete_dt(dt)
     real = all(np.isrealobj(X) for X in (A, B, C, D))
-    period = 2 * np.pi / as_dt_value(dt) if discrete else None
+    step = as_dt_value(dt) if discrete else 1.0
+    period = 2 * np.pi / step if discrete else None
+    Ab, Bb, Cb = balanced_states(A, B, C)
+    limit = POSITION_SHARE * _least_damping(Ab, discrete)
     upper, levels, evaluations, width = float("inf"), 0, 0, rtol
     while levels < max_levels:
         gamma = low * (1.0 + width)
         levels += 1
         try:
-            crossings, sure = level_set_crossings(A, B, C, D, gamma, dt, near=where), True
-            widen = True
+            crossings, sure, widen = _crossings_at(Ab, Bb, Cb, D, gamma, discrete,
+                                                   limit) / step, True, True
         except Unreliable as exc:                  # evaluate its guesses all the same
-            crossings, sure, widen = exc.guesses, False, exc.widen
+            crossings, sure, widen = exc.guesses / step, False, exc.widen
         except NormComputationError:
             break
         pts = _probe_points(crossings, discrete, period, real)
-        vals = np.array([sigma(w) for w in pts])
+        vals = np.array([sigma(w) for w in pts], dtype=float)
         evaluations += pts.size
-        if np.any(np.isnan(vals)):                  # a broken evaluation: claim nothing
+        if not np.all(np.isfinite(vals)):           # a broken evaluation: claim nothing
             break
         raised = bool(pts.size and vals.max() > low)
         if raised:
