@@ -1,13 +1,14 @@
 """The level-set test and bracket of the H∞ norm (hinf_tracking.lti.level_set).
 
 Reference: SLICOT AB13DD through ``hinfnorm_abcd`` (another algorithm, another
-implementation), over generated families in both time domains: MIMO, a
-feedthrough, defective poles, FIR, non-normal matrices, poles near the
-boundary, and a diagonal similarity.
+implementation) and a frequency grid, over generated families in both time
+domains: MIMO, a feedthrough, defective poles, FIR, non-normal matrices, poles
+near the boundary, oversampled systems, and a diagonal similarity.
 """
 
 import numpy as np
 import pytest
+import scipy.linalg
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -50,6 +51,13 @@ def _family(kind, rng, discrete):
         T = np.eye(n) + size * np.triu(rng.standard_normal((n, n)), 1)
         A = T @ A @ np.linalg.inv(T)
         B, C = T @ B, C @ np.linalg.inv(T)
+    elif kind == "oversampled":                # discrete: every pole near z = 1
+        Ac, B, C = _random_stable(rng, n, m, p, False, 0.3)
+        if discrete:
+            h = float(10.0 ** -rng.integers(3, 7))
+            A, B = scipy.linalg.expm(h * Ac), h * B
+        else:
+            A = Ac
     else:                                      # "resonant": a pole pair near the boundary
         r, w = (1 - 1e-3, 0.7) if discrete else (-1e-3, 2.0)
         rot = (r * np.array([[np.cos(w), -np.sin(w)], [np.sin(w), np.cos(w)]]) if discrete
@@ -63,7 +71,7 @@ def _family(kind, rng, discrete):
     return A, B, C, D
 
 
-KINDS = ["random", "feedthrough", "defective", "fir", "non-normal", "resonant"]
+KINDS = ["random", "feedthrough", "defective", "fir", "non-normal", "resonant", "oversampled"]
 
 
 def _grid_peak(A, B, C, D, dt):
@@ -253,3 +261,27 @@ def test_a_lower_end_without_its_frequency_and_an_infinite_value():
     res = level_set_bracket(A, B, C, D, True, check_stability=False,
                             sigma=lambda w: true(w) if w == 0.0 else float("inf"))
     assert np.isinf(res.upper) and res.lower == pytest.approx(true(0.0))
+
+
+def test_an_oversampled_system_keeps_its_crossings():
+    # every pole near z = 1 (Euler, h = 1e-5): abs(abs(z) - 1) cannot resolve the
+    # crossings from the circle, and the bracket claimed 0.131818 where σ_max
+    # reaches 0.200234 (0.2002341899069388 with mpmath)
+    h = 1e-5
+    A = np.eye(2) + h * np.array([[-1.2, 1.4], [1.2, -1.8]])
+    B, C, D = np.array([[0.0], [h]]), np.array([[-0.5, 0.6]]), np.zeros((1, 1))
+    res = _holds(A, B, C, D, True, 6.852e-6)
+    assert np.isfinite(res.upper)
+    w = level_set_crossings(A, B, C, D, 0.15, True)    # a grid: ±1.637e-6, ±2.8166e-5
+    assert np.any(np.abs(np.abs(w) - 2.8166e-5) < 1e-7) and np.any(np.abs(w) < 2e-6)
+    d = 1e-5                                               # σ(0) = 1.5, σ(π) ≈ 1
+    w = level_set_crossings([[1 - d]], [[np.sqrt(d / 2)]], [[np.sqrt(d / 2)]], [[1.0]], 1.3, True)
+    assert w.size >= 1
+
+
+@pytest.mark.parametrize("scale", [1e-6, 1e-3, 1e3, 1e6])
+def test_the_answer_does_not_depend_on_the_gain_scale(scale):
+    # the level is normalised: with C scaled by 1e4 the test was unreliable (inf)
+    res = level_set_bracket([[0.5]], [[1.0]], [[scale]], [[0.0]], True)
+    assert res.lower == pytest.approx(2.0 * scale, rel=1e-12)
+    assert res.upper <= res.lower * (1 + 1e-6) * (1 + 1e-15)

@@ -72,8 +72,10 @@ def boundary_matrix(A, B, C, D, gamma, discrete):
     better conditioned ``K2 = M + aL`` (an eigenvalue of the pencil near -a
     makes it ill-conditioned), or ``a = i`` (a complex W) when both have
     cond(K2) above :data:`CAYLEY_COND` and it does :data:`COMPLEX_GAIN` times
-    better; W is formed to ``c eps cond(R) cond(K2) ‖W‖`` (the inverse is not
-    backward stable for the pencil, so the error is W's own).
+    better; W is formed to ``c eps cond(R) (cond(K2) ‖W‖ + ‖K2⁻¹‖ (‖M‖ + ‖L‖))``
+    (the inverse is not backward stable for the pencil, so the error is W's
+    own; the second term is the rounding of ``K1 = M - aL``, which dominates
+    when ‖W‖ is small).
     """
     Abar, G, Q, cond = reduced_matrices(A, B, C, D, gamma)
     n = A.shape[0]
@@ -103,21 +105,29 @@ def boundary_matrix(A, B, C, D, gamma, discrete):
         raise NormComputationError("the level-set pencil has eigenvalues at z = ±1 and -i")
     kappa, a, inv = best
     W = inv @ (M - a * L)
-    return W, level * kappa * float(np.linalg.norm(W, 1)), a
+    # the inverse's error, and K1 = M - aL's own rounding carried through it
+    formed = kappa * float(np.linalg.norm(W, 1)) + float(np.linalg.norm(inv, 1)) * (
+        float(np.linalg.norm(M, 1)) + float(np.linalg.norm(L, 1)))
+    return W, level * formed, a
 
 
 def on_boundary(s, a):
     """Each eigenvalue's distance to the boundary, its frequency, its nearest
     boundary point in the s-plane, ``|dz/ds|`` (rounding errors from s to z),
-    and its position in the plane of the boundary (z, or s)."""
+    and its position in the plane of the boundary (z, or s).
+
+    In discrete time the distance is ``| |z| - 1 | = 4 |Re s| / (|1 - s|² (|z| + 1))``,
+    which has no cancellation: ``abs(abs(z) - 1)`` cannot resolve a distance
+    below one ulp, and a review found true crossings of an oversampled system
+    (every pole near z = 1, so every s near 0 and ‖W‖ tiny) dropped as off the
+    circle by 1e-16."""
     if a is None:
         return np.abs(s.real), s.imag, 1j * s.imag, np.ones(s.size), s
     with np.errstate(all="ignore"):
         z = a * (1.0 + s) / (1.0 - s)
         factor = 2.0 / np.abs(1.0 - s) ** 2
-        unit = np.exp(1j * np.angle(z))
-        foot = (unit - a) / (unit + a)
-    return np.abs(np.abs(z) - 1.0), np.angle(z), foot, factor, z
+        gap = 2.0 * factor * np.abs(s.real) / (np.abs(z) + 1.0)
+    return gap, np.angle(z), 1j * s.imag, factor, z
 
 
 def reaches_boundary(W, foot, error):

@@ -24,9 +24,10 @@ eigenproblem of order 2n was 3× (n = 300) to 16× (n = 1,200) faster than the
 QZ algorithm on the pencil.
 
 **Which eigenvalues may be on the boundary** (the rule, stated once here).
-W is formed to ``ε_W = c eps cond(R) ‖W‖`` in continuous time and to
-``c eps cond(R) cond(M + aL) ‖W‖`` in discrete time (the inverse is not
-backward stable for the pencil; a pencil error model without cond(M + aL)
+The level is normalised to 1 (B, C, D divided by √γ, √γ, γ).  W is formed to
+``ε_W = c eps cond(R) ‖W‖`` in continuous time and to
+``c eps cond(R) (cond(M + aL) ‖W‖ + ‖(M + aL)⁻¹‖ (‖M‖ + ‖L‖))`` in discrete
+time (the inverse is not backward stable for the pencil; a pencil error model without cond(M + aL)
 dropped true crossings of systems with a pole near ``z = -a`` or with γ just
 above ‖D‖, found by a review), so an eigenvalue s may have moved by its
 first-order error ``κ(s) ε_W`` (κ from its unit left and right eigenvectors).
@@ -202,8 +203,14 @@ def level_set_crossings(A, B, C, D, gamma, dt):
 
 
 def _crossings_at(A, B, C, D, gamma, discrete, limit):
-    """:func:`level_set_crossings` on a balanced realisation, in rad/sample."""
-    W, error, a = boundary_matrix(A, B, C, D, gamma, discrete)
+    """:func:`level_set_crossings` on a balanced realisation, in rad/sample.
+
+    The level is normalised to 1 (``B/√γ, C/√γ, D/γ``: the same crossings),
+    so that ``B R⁻¹ Bᴴ`` and ``Cᴴ S C`` have the same scale: a review found
+    the test unreliable on a quarter of the systems whose B or C was scaled
+    by 1e±6, where cond(M + L) reached 6.6e10."""
+    root = np.sqrt(gamma)
+    W, error, a = boundary_matrix(A, B / root, C / root, D / gamma, 1.0, discrete)
     return grouped(candidates(W, error, a), error, limit)
 
 
