@@ -175,7 +175,7 @@ def candidates(W, error, a):
     keep = in_band.copy()
     for k in suspect:
         keep[k] = reaches_boundary(W, foot[k], error)
-    k = np.flatnonzero(keep)
+    k = np.flatnonzero(keep & np.isfinite(where))     # z = ∞ (s = 1) has no angle
     k = k[np.argsort(where[k])]
     return where[k], point[k], moved[k], gap[k], right[:, k], left[:, k], factor[k]
 
