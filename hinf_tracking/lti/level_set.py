@@ -8,8 +8,8 @@ that point is an eigenvalue of the symplectic pencil (discrete time)::
 
 or of the Hamiltonian matrix ``[[Ā, B R⁻¹ Bᴴ], [-Cᴴ S C, -Āᴴ]]`` (continuous
 time), with ``R = γ² I - Dᴴ D``, ``S = I + D R⁻¹ Dᴴ`` and
-``Ā = A + B R⁻¹ Dᴴ C`` (Boyd & Balakrishnan [1]_; in discrete time the pencil
-of Bruinsma & Steinbuch's algorithm [2]_, which AB13DD implements).  For a
+``Ā = A + B R⁻¹ Dᴴ C`` (Boyd & Balakrishnan; in discrete time the pencil of
+Bruinsma & Steinbuch's algorithm, which AB13DD implements).  For a
 stable system whose σ_max is below γ somewhere, ‖G‖∞ < γ exactly when no
 eigenvalue lies on the boundary: σ_max is continuous, so a peak above γ
 crosses γ.
@@ -63,13 +63,11 @@ This is the test AB13DD makes, with its evaluations and its error model made
 explicit; it is first-order perturbation theory, not an interval-arithmetic
 proof.
 
-References
-----------
-.. [1] S. Boyd and V. Balakrishnan, "A regularity result for the singular
-   values of a transfer matrix and a quadratically convergent algorithm for
-   computing its L∞-norm", Systems & Control Letters 15, 1990.
-.. [2] N. A. Bruinsma and M. Steinbuch, "A fast algorithm to compute the H∞-norm
-   of a transfer function matrix", Systems & Control Letters 14, 1990.
+The algorithms: S. Boyd and V. Balakrishnan, "A regularity result for the
+singular values of a transfer matrix and a quadratically convergent algorithm
+for computing its L∞-norm", Systems & Control Letters 15, 1990; N. A. Bruinsma
+and M. Steinbuch, "A fast algorithm to compute the H∞-norm of a transfer
+function matrix", Systems & Control Letters 14, 1990.
 """
 
 import time
