@@ -145,12 +145,11 @@ def balanced_states(A, B, C):
     return out if finite else (A, B, C)
 
 
-def _least_damping(A, discrete):
-    """``min(1 - |λ|)`` (discrete) or ``min |Re λ|`` (continuous) over A's poles
-    (1 for a static system): the width of the sharpest peak G can have."""
-    if A.shape[0] == 0:
+def _least_damping(ev, discrete):
+    """``min(1 - |λ|)`` (discrete) or ``min |Re λ|`` (continuous) over the poles
+    `ev` (1 for a static system): the width of the sharpest peak G can have."""
+    if ev.size == 0:
         return 1.0
-    ev = np.linalg.eigvals(A)
     return float(np.min(np.abs(1.0 - np.abs(ev)) if discrete else np.abs(ev.real)))
 
 
@@ -177,8 +176,8 @@ def level_set_crossings(A, B, C, D, gamma, dt):
     ------
     NormComputationError
         γ² I - DᴴD is not positive definite; or the test is unreliable: a
-        candidate's position is known worse than :data:`POSITION_SHARE` of the least damping of A,
-        or more than :data:`MAX_SUSPECTS` eigenvalues would need the
+        candidate's position is known worse than :data:`POSITION_SHARE` of the
+        least damping of A, or more than :data:`MAX_SUSPECTS` eigenvalues would need the
         pseudospectrum check.
 
     Examples
@@ -195,7 +194,7 @@ def level_set_crossings(A, B, C, D, gamma, dt):
     discrete = is_discrete_dt(dt)
     with small_dense(A.shape[0]):
         A, B, C = balanced_states(A, B, C)
-        limit = POSITION_SHARE * _least_damping(A, discrete)
+        limit = POSITION_SHARE * _least_damping(np.linalg.eigvals(A), discrete)
         return _crossings_at(A, B, C, D, float(gamma), discrete, limit) / \
             (as_dt_value(dt) if discrete else 1.0)
 
@@ -262,13 +261,12 @@ class LevelSetBracket:
         return float((self.upper - self.lower) / self.upper) if self.upper > 0 else 0.0
 
 
-def _pole_frequencies(A, discrete, dt, real=True):
+def _pole_frequencies(ev, discrete, dt, real=True):
     """The frequencies of the :data:`POLE_STARTS` least damped poles (discrete: the
     poles nearest the circle; continuous: smallest ``|Re λ| / |λ|``), where
     resonant peaks are: the starts of Bruinsma & Steinbuch's algorithm."""
-    if A.shape[0] == 0:
+    if ev.size == 0:
         return []
-    ev = np.linalg.eigvals(A)
     fold = np.abs if real else (lambda x: x)
     if discrete:
         order = np.argsort(1.0 - np.abs(ev))[:POLE_STARTS]
@@ -279,7 +277,7 @@ def _pole_frequencies(A, discrete, dt, real=True):
     return list(fold(ev[order].imag)) + list(np.abs(ev[order]))
 
 
-def _starts(sigma, A, D, lower, fpeak, discrete, dt):
+def _starts(sigma, ev, A, D, lower, fpeak, discrete, dt):
     """The first lower end: the given one, σ_max(D) (the limit at ω = ∞, and a
     lower end in discrete time too, by the maximum principle outside the disc),
     and σ_max at ω = 0, π/dt (discrete), at the least damped poles and at
@@ -293,7 +291,7 @@ def _starts(sigma, A, D, lower, fpeak, discrete, dt):
         best, where = d, (float("inf") if not discrete else float("nan"))
     real = all(np.isrealobj(X) for X in (A, D))
     points = [0.0] + ([np.pi / as_dt_value(dt)] if discrete else [])
-    points += _pole_frequencies(A, discrete, dt, real) + ([] if fpeak is None else [fpeak])
+    points += _pole_frequencies(ev, discrete, dt, real) + ([] if fpeak is None else [fpeak])
     values = np.array([sigma(float(w)) for w in points], dtype=float)
     finite = np.isfinite(values)
     if not np.any(finite):
@@ -370,19 +368,20 @@ def level_set_bracket(A, B, C, D, dt, *, lower=None, fpeak=None, sigma=None, rto
         return LevelSetBracket(float("inf"), float("inf"), float("nan"), 0, 0,
                                time.perf_counter() - t0)
     sigma = sigma or sigma_max_function(A, B, C, D, dt)
-    low, where, evaluations, evaluated = _starts(sigma, A, D, lower, fpeak, discrete, dt)
+    ev = np.linalg.eigvals(A) if A.size else np.zeros(0, complex)     # once per bracket
+    low, where, evaluations, evaluated = _starts(sigma, ev, A, D, lower, fpeak, discrete, dt)
     if not evaluated or low <= 0.0:                 # nothing evaluated, or G = 0
         upper = 0.0 if evaluated and not (np.any(B) and np.any(C)) else float("inf")
         return LevelSetBracket(max(low, 0.0), upper, where, 0, evaluations,
                                time.perf_counter() - t0)
     with small_dense(A.shape[0]):
         low, upper, where, levels, more = _iterate(A, B, C, D, dt, sigma, low, where, rtol,
-                                                   max_levels)
+                                                   max_levels, ev)
     return LevelSetBracket(low, upper, where, levels, evaluations + more,
                            time.perf_counter() - t0)
 
 
-def _iterate(A, B, C, D, dt, sigma, low, where, rtol, max_levels):
+def _iterate(A, B, C, D, dt, sigma, low, where, rtol, max_levels, ev):
     """The levels of :func:`level_set_bracket`: ``(lower, upper, fpeak, levels,
     evaluations)``.  A level whose test is unreliable is widened
     :data:`WIDEN` times (the crossings of a level farther above the peak are
@@ -392,7 +391,7 @@ def _iterate(A, B, C, D, dt, sigma, low, where, rtol, max_levels):
     step = as_dt_value(dt) if discrete else 1.0
     period = 2 * np.pi / step if discrete else None
     Ab, Bb, Cb = balanced_states(A, B, C)
-    limit = POSITION_SHARE * _least_damping(Ab, discrete)
+    limit = POSITION_SHARE * _least_damping(ev, discrete)
     upper, levels, evaluations, width = float("inf"), 0, 0, rtol
     while levels < max_levels:
         gamma = low * (1.0 + width)
