@@ -71,9 +71,9 @@ Verification
 :mod:`hinf_tracking.lti.level_set` at its level (systems of at most
 :data:`VERIFY_MAX_STATES` states, at most three eigenproblems): where σ_max is
 found above it by more than ``2 tol``, that value and its frequency are
-returned.  AB13DD was measured 3.4e-4 low on a 6-state discrete realisation
-with cond(T) = 1e8 (5.9443380 where σ_max reaches 5.9463344;
-tests/test_level_set.py).  The loops over many small systems
+returned.  AB13DD was measured 3.5e-4 low on a 6-state discrete realisation
+with cond(T) = 1e8 (5.9443380 where σ_max at 0.118525 rad is 5.94641331 with
+60 digits; tests/test_level_set.py).  The loops over many small systems
 (:func:`hinfnorm_abcd`, the mode norms) do not verify.
 
 Peak frequency
