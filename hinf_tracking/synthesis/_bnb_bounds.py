@@ -111,7 +111,7 @@ def _centre_pieces(data, mats, thetas):
     U, S, Vh = np.linalg.svd(data.C @ XB)
     u, v, top = U[..., :, 0], np.conj(Vh[..., 0, :]), S[..., 0]
     g = np.einsum("kqp,kqpn->kqn", np.conj(u), CX)
-    h = np.einsum("kqmn,kqnw,kqw->kqm", CtX, XB, v)
+    h = np.einsum("mn,kqnw,kqw->kqm", data.Ct, XB, v)
     ok = (cond < MAX_CONDITION) & np.isfinite(top)
     return {"n": n, "s": data.s[:, None], "top": np.where(ok, top, 0.0), "cond": cond,
             "ok": ok, "R": np.abs(np.real(g[..., :, None] * h[..., None, :])),
