@@ -6,9 +6,11 @@ the modes ``A_i(F) = Â - s_i F C̃``; the public docstrings state the arguments
 
 * :func:`frequency_bounds`: a lower bound, over the whole box, of
   ``σ_max(T_i(F)(e^{jθ}))`` at a set of frequencies (Woodbury and small gain
-  around the centre, first order exact);
-* :func:`jury_unstable` (m_y = 1) and :func:`circle_unstable`: proofs that
-  every gain of the box leaves some mode not Schur stable;
+  around the centre, first order exact; for m_y = 1 also a ratio of affine
+  functions minimised over the box's vertices);
+* :func:`jury_unstable`, :func:`schur_cohn_unstable` (m_y = 1) and
+  :func:`circle_unstable`: proofs that every gain of the box leaves some mode
+  not Schur stable;
 * :func:`stabilising_box`: a box containing every gain that stabilises the
   modes (m_y = 1), from necessary conditions on the characteristic
   polynomial that are affine in F.
@@ -32,6 +34,8 @@ CIRCLE_POINTS = 64
 MAX_CONDITION = 1e10
 #: relative rounding allowance of every bound, times ``n * cond``
 ROUNDING = 64.0
+#: the vertex (ratio) bound is used up to this many entries of F (``2^k`` vertices)
+MAX_VERTEX_ENTRIES = 10
 
 
 class ModeData:
@@ -49,6 +53,7 @@ class ModeData:
         self.ct_norm = float(np.linalg.norm(self.Ct, 2))
         self.charpoly = charpoly_data(self) if self.m == 1 else None
         self.jury = jury_data(self) if self.m == 1 else None
+        self.schur = schur_cohn_data(self) if self.m == 1 and self.n >= 2 else None
 
     def matrices(self, Fc):
         """The centre's mode matrices, shape (k, n, n)."""
@@ -87,12 +92,18 @@ def frequency_bounds(data, mats, delta, thetas):
         The largest bound with one entry's half-width halved (for the split).
     """
     pieces = _centre_pieces(data, mats, thetas)
-    lb = _bound(pieces, delta)
+    vertices = data.m == 1 and delta.size <= MAX_VERTEX_ENTRIES
+
+    def bound(half):
+        lb = _bound(pieces, half)
+        return np.maximum(lb, _vertex_bound(pieces, half)) if vertices else lb
+
+    lb = bound(delta)
     gains = np.empty(delta.size)
     for e in range(delta.size):
         half = delta.copy()
         half.ravel()[e] *= 0.5
-        gains[e] = np.max(_bound(pieces, half))
+        gains[e] = np.max(bound(half))
     return lb, pieces["top"], gains
 
 
@@ -116,7 +127,8 @@ def _centre_pieces(data, mats, thetas):
     return {"n": n, "s": data.s[:, None], "top": np.where(ok, top, 0.0), "cond": cond,
             "ok": ok, "R": np.abs(np.real(g[..., :, None] * h[..., None, :])),
             "g": np.abs(g), "col": np.linalg.norm(CtX, axis=-2),
-            "fro": np.linalg.norm(CtX, axis=(-2, -1)), "hn": np.linalg.norm(h, axis=-1)}
+            "fro": np.linalg.norm(CtX, axis=(-2, -1)), "hn": np.linalg.norm(h, axis=-1),
+            "gc": g, "hc": h, "r": CtX[..., 0, :]}
 
 
 def _bound(p, delta):
@@ -139,6 +151,43 @@ def _bound(p, delta):
     loss = s * lin + rem
     lb = p["top"] - loss - ROUNDING * p["n"] * EPS * p["cond"] * (p["top"] + loss)
     return np.where(ok, np.maximum(lb, 0.0), 0.0)
+
+
+def _vertex_bound(p, delta):
+    """The ratio bound of :func:`frequency_bounds` (m_y = 1), for half-widths `delta`.
+
+    For m_y = 1 the rank-one update ``s ΔF C̃`` makes both
+    ``p(ΔF) = 1 + s rΔF`` (``r = C̃X``; ``det(zI - A_i(F)) / det(zI - A_i(F_c))``)
+    and ``ν(ΔF) = u^H T(F) v p(ΔF) = σ + s (σ r - h g) ΔF`` affine in ΔF
+    (Sherman–Morrison), so ``‖T(F)‖ >= Re ν / |p|`` wherever ``p ≠ 0`` (where
+    ``p = 0`` the mode has a pole on the circle and J = inf).  For τ >= 0,
+    ``Re ν - τ|p|`` is concave in ΔF, so it is >= 0 on the box when it is at
+    the box's vertices: the bound is the smallest ``Re ν / |p|`` over the
+    ``2^(n m_y)`` vertices.  It is exact at the vertices and needs no
+    small-gain condition, so it settles boxes whose gains reach a pole on
+    the circle (``|p|`` small there), where the Woodbury bound gives nothing.
+    """
+    d = delta[:, 0]
+    signs = _VERTEX_SIGNS.get(d.size)
+    if signs is None:
+        signs = np.array(np.meshgrid(*[[-1.0, 1.0]] * d.size, indexing="ij")).reshape(d.size, -1)
+        _VERTEX_SIGNS[d.size] = signs
+    steps = d[:, None] * signs                                       # (n, 2^n)
+    s, top = p["s"], p["top"]
+    r = p["r"]
+    nu_lin = top[..., None] * r - p["hc"][..., :1] * p["gc"]          # (k, q, n)
+    nu = top[..., None] + s[..., None] * np.real(nu_lin @ steps)
+    den = np.abs(1.0 + s[..., None] * (r @ steps))
+    # rounding of X (relative n eps cond) carried through ν and p, per vertex
+    unit = ROUNDING * p["n"] * EPS * p["cond"]
+    err_nu = unit * (top + np.abs(s) * (np.abs(nu_lin) @ d))
+    err_den = unit * (1.0 + np.abs(s) * (np.abs(r) @ d))
+    low = np.min((nu - err_nu[..., None]) / (den + err_den[..., None]), axis=-1)
+    return np.where(p["ok"] & np.isfinite(low), np.maximum(low, 0.0), 0.0)
+
+
+#: vertex sign patterns of :func:`_vertex_bound`, per number of entries
+_VERTEX_SIGNS = {}
 
 
 # -- instability proofs ------------------------------------------------------------------
@@ -200,6 +249,57 @@ def jury_unstable(data, Fc, delta):
     return bool(np.any(centre + spread + slack < 0.0))
 
 
+def schur_cohn_data(data):
+    """Quadratic necessary Schur conditions of every mode, after one Schur–Cohn step (m_y = 1).
+
+    With ``p(z) = Σ_k a_k z^{n-k}`` (a_0 = 1) and ``|a_n| < 1``, Rouché on the
+    unit circle gives: p is Schur stable iff ``p_1(z) = (p(z) - a_n z^n p(1/z)) / z``
+    is, ``p_1(z) = Σ_{k<n} c_k z^{n-1-k}``, ``c_k = a_k - a_n a_{n-k}``,
+    ``c_0 = 1 - a_n² > 0``.  Necessary for that: ``p_1(1) >= 0``,
+    ``(-1)^{n-1} p_1(-1) >= 0``, ``c_0 ∓ c_{n-1} >= 0`` (for n = 3, with
+    :func:`jury_data`, these are also sufficient).  Each condition is
+    ``L1(F) - a_n(F) L2(F)`` with ``L1 = Σ w_k a_k`` and ``L2 = Σ w_k a_{n-k}``
+    affine in F.  Returns ``(l1, L1, l2, L2, an, An)``: per mode and condition,
+    the values at F = 0 and the gradients (``an``, ``An`` per mode).
+    """
+    n = data.n
+    coef, Q = data.charpoly                                # a(F) = coef + s [0, Q F]
+    grad = np.concatenate([np.zeros((1, n)), Q])           # d a_k / d(s F), (n+1, n)
+    k = np.arange(n)
+    weights = [np.ones(n), (-1.0) ** k]
+    for sign in (-1.0, 1.0):
+        w = np.zeros(n)
+        w[0], w[n - 1] = 1.0, w[n - 1] + sign
+        weights.append(w)
+    Wt = np.array(weights)                                 # (r, n) on c_0 .. c_{n-1}
+    l1, l2 = Wt @ coef[:n], Wt @ coef[n - k]
+    L1, L2 = Wt @ grad[:n], Wt @ grad[n - k]
+    sv = data.s[:, None, None]
+    return (np.repeat(l1[None], data.s.size, 0), sv * L1[None],
+            np.repeat(l2[None], data.s.size, 0), sv * L2[None],
+            np.full(data.s.size, coef[n]), data.s[:, None] * grad[n][None])
+
+
+def schur_cohn_unstable(data, Fc, delta):
+    """Whether a condition of :func:`schur_cohn_data` fails for some mode on the whole box.
+
+    ``g(F_c + Δ) = g(F_c) + ∇g(F_c) Δ - (∇a_n Δ)(∇L2 Δ)`` exactly, so
+    ``max_box g <= g_c + |∇g| δ + (|∇a_n| δ)(|∇L2| δ)``.
+    """
+    if data.schur is None:
+        return False
+    l1, L1, l2, L2, an, An = data.schur
+    f, d = Fc.ravel(), delta.ravel()
+    v1, v2, va = l1 + L1 @ f, l2 + L2 @ f, an + An @ f          # (k, r), (k, r), (k,)
+    g = v1 - va[:, None] * v2
+    grad = L1 - va[:, None, None] * L2 - v2[..., None] * An[:, None, :]
+    top = g + np.abs(grad) @ d + (np.abs(An) @ d)[:, None] * (np.abs(L2) @ d)
+    size = (np.abs(l1) + np.abs(L1) @ (np.abs(f) + d)
+            + (np.abs(an) + np.abs(An) @ (np.abs(f) + d))[:, None]
+            * (np.abs(l2) + np.abs(L2) @ (np.abs(f) + d)) + 1.0)
+    return bool(np.any(top + 1e3 * EPS * size < 0.0))
+
+
 def circle_unstable(data, mats, Fc, delta, ev):
     """Whether some mode keeps a pole outside the unit circle on the whole box.
 
@@ -212,10 +312,11 @@ def circle_unstable(data, mats, Fc, delta, ev):
     test, at :data:`CIRCLE_POINTS` points of Γ with a Lipschitz allowance for
     the arcs between them:
 
-    * m_y = 1: Rouché, with ``p_F(ζ) = χ(ζ) + s_i Σ_j F_j q_j(ζ)`` (matrix
-      determinant lemma): ``|p_c(ζ)| > s_i Σ_j δ_j |q_j(ζ)|``;
+    * m_y = 1: zero exclusion from the value set of
+      ``p_F(ζ) = χ(ζ) + s_i Σ_j F_j q_j(ζ)`` (matrix determinant lemma), a
+      zonotope (:func:`_rouche_margin`); up to 64² points;
     * otherwise: ``σ_min(ζI - A_i(F_c)) > s_i ‖δ‖_F ‖C̃‖₂`` (σ_min is
-      1-Lipschitz in ζ).
+      1-Lipschitz in ζ); up to 8 × 64 points.
     """
     circles = []
     for i in np.flatnonzero(np.max(np.abs(ev), axis=1) > 1.0 + 1e-12):
@@ -231,7 +332,8 @@ def circle_unstable(data, mats, Fc, delta, ev):
     idx = np.array([c[0] for c in circles])
     cz = np.array([c[1] for c in circles], complex)
     cr = np.array([c[2] for c in circles])
-    for pts in (CIRCLE_POINTS, 8 * CIRCLE_POINTS):
+    levels = (1, 8, 64) if data.jury is not None else (1, 8)
+    for pts in CIRCLE_POINTS * np.array(levels):
         if data.jury is not None:
             margin, lip = _rouche_margin(data, idx, Fc, delta, cz, cr, pts)
         else:
@@ -245,9 +347,16 @@ def circle_unstable(data, mats, Fc, delta, ev):
 
 
 def _rouche_margin(data, idx, Fc, delta, cz, cr, pts):
-    """Per circle ``(min_l |p_c(ζ_l)| - s_i Σ_j δ_j |q_j(ζ_l)|, Lipschitz constant)``.
+    """Per circle ``(min_l m(ζ_l), Lipschitz constant of m in the angle)``.
 
-    The constant is in the angle along the circle (``|dζ| = r dφ``)."""
+    ``m(ζ)`` is a lower bound of ``min_box |p_F(ζ)|``: the value set
+    ``p_c(ζ) + s_i Σ_j [-δ_j, δ_j] q_j(ζ)`` is a zonotope, and its distance from
+    0 is at least ``|p_c| - s_i Σ_j δ_j |Re(conj(p̂_c) q_j)|`` (``p̂_c = p_c / |p_c|``).
+    The Lipschitz constant of ``φ -> p(z_0 + r e^{jφ})`` is at most
+    ``Σ_k k |p^{(k)}(z_0)| r^k / k!`` (the polynomial shifted to the circle's
+    centre), for p_c and for every q_j; ``min_box |p_F|`` is Lipschitz with
+    the constant of p_c plus ``s_i Σ_j δ_j`` times those of the q_j.
+    """
     n = data.n
     zeta = cz[:, None] + cr[:, None] * np.exp(2j * np.pi * np.arange(pts) / pts)[None]
     coef, Q = data.charpoly
@@ -257,13 +366,28 @@ def _rouche_margin(data, idx, Fc, delta, cz, cr, pts):
                                    np.repeat(zeta[..., None], n, axis=-1)], axis=-1),
                    axis=-1)[..., ::-1]                      # ζ^n .. ζ^0
     d = delta[:, 0]
-    f = np.abs(np.einsum("cpk,ck->cp", V, Pc)) - s[:, None] * (np.abs(V[..., 1:] @ Q) @ d)
-    powers = np.arange(n, -1, -1)
+    pc = np.einsum("cpk,ck->cp", V, Pc)
+    qv = V[..., 1:] @ Q                                     # (circles, pts, n): q_j(ζ)
+    unit = np.where(pc != 0, np.conj(pc) / np.where(pc != 0, np.abs(pc), 1.0), 0.0)
+    f = np.abs(pc) - s[:, None] * (np.abs(np.real(unit[..., None] * qv)) @ d)
+    lip = np.array([_shift_lipschitz(Pc[c], cz[c], cr[c])
+                    + s[c] * sum(d[j] * _shift_lipschitz(Q[:, j], cz[c], cr[c])
+                                 for j in range(d.size))
+                    for c in range(cz.size)])
     big = np.abs(cz) + cr
-    dp = powers[None, :-1] * big[:, None] ** (powers[None, :-1] - 1.0)   # |d/dζ ζ^k|
-    lip = cr * (np.sum(dp * np.abs(Pc[:, :-1]), axis=1) + s * (dp[:, 1:] @ np.abs(Q[:-1]) @ d))
     slack = 1e3 * EPS * (np.sum(np.abs(Pc), axis=1) + s * np.sum(np.abs(Q) @ d) + 1.0) * big ** n
     return np.min(f, axis=1) - slack, lip
+
+
+def _shift_lipschitz(coef, z0, r):
+    """``Σ_k k |p^{(k)}(z0)| r^k / k!`` for the polynomial `coef` (highest power first)."""
+    c = np.asarray(coef, complex)
+    total, fact = 0.0, 1.0
+    for k in range(1, c.size):
+        c = np.polyder(c)
+        fact *= k
+        total += k * abs(np.polyval(c, z0)) * r ** k / fact
+    return total * (1.0 + 1e-12) + 1e-300
 
 
 def _resolvent_margin(data, A, i, delta, z, r, pts):

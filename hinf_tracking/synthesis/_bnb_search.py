@@ -17,7 +17,7 @@ import numpy as np
 
 from ..analysis.family import ModeFamily
 from ._bnb_bounds import (BASE_THETAS, circle_unstable, frequency_bounds, jury_unstable,
-                          pole_thetas)
+                          pole_thetas, schur_cohn_unstable)
 
 __all__ = []  # private module
 
@@ -32,7 +32,7 @@ def box_bound(data, centre, half, parent_lb, scale):
     a lower bound on the centre's value; ``radius`` its largest modal spectral
     radius.  ``split`` is the flat index of the entry to bisect.
     """
-    if jury_unstable(data, centre, half):
+    if jury_unstable(data, centre, half) or schur_cohn_unstable(data, centre, half):
         return np.inf, 0, np.inf, np.inf
     mats = data.matrices(centre)
     ev = np.linalg.eigvals(mats)

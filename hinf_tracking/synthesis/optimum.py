@@ -103,16 +103,24 @@ def global_optimum(problem, *, rtol=0.01, time_limit=600.0, box=None, F0=None,
       is at least ``σ_c - s_i max_box |Re(gΔFh)| - s_i² α κ ‖h‖/(1 - s_i κ)``
       when the small-gain condition ``s_i κ < 1`` holds, with κ bounding
       ``‖C̃XΔF‖`` over the box (details in :mod:`._bnb_bounds`).  It does not
-      need the gains of the box to be stabilising.  Frequencies: a fixed
-      ladder, dense near 0 and π, and the angles of the centre's poles.
+      need the gains of the box to be stabilising.  For m_y = 1 also the
+      ratio bound: ``det`` and ``u^H T_i(F) v det`` are affine in F
+      (Sherman–Morrison), and ``Re ν - τ|p|`` is concave, so the smallest
+      ratio over the box's vertices is a lower end; it needs no small-gain
+      condition and settles boxes that reach a pole on the circle.
+      Frequencies: a fixed ladder, dense near 0 and π, and the angles of the
+      centre's poles.
     * instability proofs (the box gets ``lower = inf``): for m_y = 1 the
       characteristic polynomial ``det(zI - Â + s F C̃)`` is affine in F (matrix
       determinant lemma), so necessary Schur conditions (``p(1) >= 0``,
       ``(-1)^n p(-1) >= 0``, ``|a_n| <= 1``, ``|a_k| <= C(n, k)``) are checked
-      exactly over the box; and zero exclusion (Rouché for m_y = 1, the
-      resolvent's smallest singular value otherwise) on a circle around an
-      outside pole of the centre, or on the unit circle, keeps a pole outside
-      for every gain of the box.
+      exactly over the box, and the same conditions after one Schur–Cohn
+      step, quadratic in F, with an exact second-order remainder (for n = 3
+      the two sets are necessary and sufficient); and zero exclusion (the
+      value set of the polynomial for m_y = 1, the resolvent's smallest
+      singular value otherwise) on a circle around an outside pole of the
+      centre, or on the unit circle, keeps a pole outside for every gain of
+      the box.
 
     A box is discarded when its lower end reaches ``upper (1 - rtol)``; the
     result's `lower` is the smallest lower end of all leaves.
