@@ -140,12 +140,24 @@ def test_a_given_box_is_within_the_box():
     assert opt.lower <= J(prob, [0.4]) and "search box" in opt.summary()
 
 
-@pytest.mark.slow
-def test_paper_example_network_bound_beats_gamma_single():
+def test_paper_example_network_bound_and_certified_optimum():
+    """The paper example: the two-mode bound beats γ_single, and the optimum is
+    certified at 1 % from the bound's gain; no gain sampled in the search box,
+    nor the printed gain, goes below either lower end."""
     prob = ht.paper_example()
     nb = network_lower_bound(prob, time_limit=120)
     assert nb.lower > 1.2 * nb.gamma_single
-    assert nb.lower <= ht.ModeFamily(prob, ht.PAPER_PRINTED["F"]).network_norm()[0]
+    printed = ht.ModeFamily(prob, ht.PAPER_PRINTED["F"]).network_norm()[0]
+    assert nb.lower <= printed
+    opt = global_optimum(prob, F0=nb.F, time_limit=120)
+    assert opt.kind == "certified" and opt.upper <= opt.lower / (1 - opt.rtol) + 1e-12
+    assert nb.lower <= opt.upper and opt.lower <= printed
+    lo, hi = opt.box
+    rng = np.random.default_rng(0)
+    near = opt.F + 0.05 * (hi - lo) * rng.uniform(-1, 1, (150,) + opt.F.shape)
+    wide = rng.uniform(lo, hi, (150,) + opt.F.shape)
+    values = [J(prob, F) for F in np.concatenate([near, wide])]
+    assert min(values) >= max(opt.lower, nb.lower) * (1 - 1e-9)
 
 
 def test_design_with_optimality_reports_the_bracket_in_its_summary_and_the_cli_table():
