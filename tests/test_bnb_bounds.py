@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hinf_tracking.synthesis import _bnb_bounds as bnb
+from hinf_tracking.synthesis import _bnb_polynomial as poly
 
 
 def _leader(rng, kind, n):
@@ -146,7 +147,7 @@ def test_instability_proofs_hold_on_the_whole_box(seed, kind, n):
     rng, data, Fc, delta, _ = _case(seed, kind, n, 1, 1)
     mats = data.matrices(Fc)
     ev = np.linalg.eigvals(mats)
-    claims = [bnb.jury_unstable(data, Fc, delta), bnb.schur_cohn_unstable(data, Fc, delta),
+    claims = [poly.jury_unstable(data, Fc, delta), poly.schur_cohn_unstable(data, Fc, delta),
               bool(np.max(np.abs(ev)) > 1 and bnb.circle_unstable(data, mats, Fc, delta, ev))]
     if any(claims):
         assert _unstable_everywhere(data, Fc, delta, rng), claims
@@ -169,7 +170,7 @@ def test_schur_cohn_step_proves_a_box_where_two_poles_meet_outside_the_circle():
     Fc, delta = np.array([[0.003], [-0.1289], [0.3671]]), np.array([[0.003], [0.003], [0.0045]])
     mats = data.matrices(Fc)
     ev = np.linalg.eigvals(mats)
-    assert not bnb.jury_unstable(data, Fc, delta)
+    assert not poly.jury_unstable(data, Fc, delta)
     assert not bnb.circle_unstable(data, mats, Fc, delta, ev)
-    assert bnb.schur_cohn_unstable(data, Fc, delta)
+    assert poly.schur_cohn_unstable(data, Fc, delta)
     assert _unstable_everywhere(data, Fc, delta, np.random.default_rng(0))

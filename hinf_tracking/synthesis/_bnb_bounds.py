@@ -8,19 +8,17 @@ the modes ``A_i(F) = Â - s_i F C̃``; the public docstrings state the arguments
   ``σ_max(T_i(F)(e^{jθ}))`` at a set of frequencies (Woodbury and small gain
   around the centre, first order exact; for m_y = 1 also a ratio of affine
   functions minimised over the box's vertices);
-* :func:`jury_unstable`, :func:`schur_cohn_unstable` (m_y = 1) and
-  :func:`circle_unstable`: proofs that every gain of the box leaves some mode
-  not Schur stable;
-* :func:`stabilising_box`: a box containing every gain that stabilises the
-  modes (m_y = 1), from necessary conditions on the characteristic
-  polynomial that are affine in F.
-"""
+* :func:`circle_unstable`: zero exclusion on circles, a proof that every
+  gain of the box leaves some mode not Schur stable.
 
-from math import comb
+The characteristic polynomial's proofs (Jury, Schur–Cohn, the stabilising
+box) are in :mod:`._bnb_polynomial`; :class:`ModeData` keeps their data.
+"""
 
 import numpy as np
 
 from .._constants import EPS
+from ._bnb_polynomial import polynomial_data
 
 __all__ = []  # private module
 
@@ -28,11 +26,11 @@ __all__ = []  # private module
 BASE_THETAS = np.concatenate([np.pi * np.array([0.8, 0.6, 0.45, 0.3, 0.2]),
                               np.geomspace(0.4, 1e-3, 10), np.pi - np.geomspace(0.4, 1e-3, 10),
                               [np.pi]])
-#: points of the unit circle of :func:`circle_unstable` (then 16 times as many)
+#: points of each circle of :func:`circle_unstable` (then 8 and, for m_y = 1, 64 times as many)
 CIRCLE_POINTS = 64
-#: condition number of ``zI - A_c`` above which a frequency gives no bound
-MAX_CONDITION = 1e10
-#: relative rounding allowance of every bound, times ``n * cond``
+#: relative size ``η`` of the resolvent's rounding above which a frequency gives no bound
+MAX_ETA = 1e-3
+#: rounding allowance of every bound, in units of ``n eps`` (see :func:`_centre_pieces`)
 ROUNDING = 64.0
 #: the vertex (ratio) bound is used up to this many entries of F (``2^k`` vertices)
 MAX_VERTEX_ENTRIES = 10
@@ -48,12 +46,15 @@ class ModeData:
         self.C = np.asarray(problem.C, float)
         self.lams = np.asarray(lams, float)
         self.s = 1.0 - self.lams
+        if not np.all(self.s > 0):
+            raise ValueError("the branch and bound's bounds need 1 - λ_i > 0 for every mode, "
+                             f"got λ = {self.lams[self.s <= 0]}")
         self.n = self.A.shape[0]
         self.m = self.Ct.shape[0]
         self.ct_norm = float(np.linalg.norm(self.Ct, 2))
-        self.charpoly = charpoly_data(self) if self.m == 1 else None
-        self.jury = jury_data(self) if self.m == 1 else None
-        self.schur = schur_cohn_data(self) if self.m == 1 and self.n >= 2 else None
+        self.charpoly_exact = self.charpoly = self.jury = self.schur = None
+        if self.m == 1:
+            self.charpoly_exact, self.charpoly, self.jury, self.schur = polynomial_data(self)
 
     def matrices(self, Fc):
         """The centre's mode matrices, shape (k, n, n)."""
@@ -108,7 +109,16 @@ def frequency_bounds(data, mats, delta, thetas):
 
 
 def _centre_pieces(data, mats, thetas):
-    """The centre's resolvent data at every (mode, frequency)."""
+    """The centre's resolvent data at every (mode, frequency), with their rounding.
+
+    The computed X is the exact inverse of ``M + E`` with ``‖E‖ <= e_M``,
+    ``e_M = ROUNDING n eps (‖M‖ + ‖Â‖ + ‖Â - A_i(F_c)‖ + 1)`` (forming M from Â
+    and ``s F_c C̃`` cancels; the inverse is backward stable to that order), so
+    with ``η = e_M ‖X‖ < MAX_ETA`` the computed σ is within
+    ``e_M ‖CX‖‖XB‖ / (1 - η)`` (plus the products' own rounding) and g, h, r
+    within a relative ``η / (1 - η)`` of the exact ones (Frobenius norms
+    throughout, which bound the 2-norms).
+    """
     n = data.n
     z = np.exp(1j * thetas)
     M = z[None, :, None, None] * np.eye(n) - mats[:, None]
@@ -116,19 +126,31 @@ def _centre_pieces(data, mats, thetas):
         X = np.linalg.inv(M)
     except np.linalg.LinAlgError:
         X = np.linalg.pinv(M)
-    cond = np.max(np.sum(np.abs(M), axis=-2), -1) * np.max(np.sum(np.abs(X), axis=-2), -1)
+    fro = _frobenius
+    sizes = fro(data.A) + fro(data.A[None] - mats)[:, None] + 1.0
+    e_M = ROUNDING * n * EPS * (fro(M) + sizes)
+    eta = e_M * fro(X)
     CX, CtX = data.C @ X, data.Ct @ X
     XB = X @ data.B
     U, S, Vh = np.linalg.svd(data.C @ XB)
     u, v, top = U[..., :, 0], np.conj(Vh[..., 0, :]), S[..., 0]
     g = np.einsum("kqp,kqpn->kqn", np.conj(u), CX)
     h = np.einsum("mn,kqnw,kqw->kqm", data.Ct, XB, v)
-    ok = (cond < MAX_CONDITION) & np.isfinite(top)
-    return {"n": n, "s": data.s[:, None], "top": np.where(ok, top, 0.0), "cond": cond,
+    ok = (eta < MAX_ETA) & np.isfinite(top) & np.isfinite(eta)
+    safe_eta = np.where(ok, eta, 0.0)
+    err_top = (e_M * fro(CX) * fro(XB) / (1.0 - safe_eta)
+               + ROUNDING * n * EPS * fro(data.C) * fro(X) * fro(data.B))
+    return {"n": n, "s": data.s[:, None], "top": np.where(ok, top, 0.0),
+            "err_top": np.where(ok, err_top, np.inf), "rel": 4.0 * safe_eta / (1.0 - safe_eta),
             "ok": ok, "R": np.abs(np.real(g[..., :, None] * h[..., None, :])),
             "g": np.abs(g), "col": np.linalg.norm(CtX, axis=-2),
             "fro": np.linalg.norm(CtX, axis=(-2, -1)), "hn": np.linalg.norm(h, axis=-1),
             "gc": g, "hc": h, "r": CtX[..., 0, :]}
+
+
+def _frobenius(a):
+    """Frobenius norms over the last two axes (upper bounds of the 2-norms)."""
+    return np.linalg.norm(a, axis=(-2, -1))
 
 
 def _bound(p, delta):
@@ -149,7 +171,7 @@ def _bound(p, delta):
     ok = p["ok"] & (sk < 1.0)
     rem = s * s * alpha * kappa * p["hn"] / np.where(ok, 1.0 - sk, 1.0)
     loss = s * lin + rem
-    lb = p["top"] - loss - ROUNDING * p["n"] * EPS * p["cond"] * (p["top"] + loss)
+    lb = p["top"] - loss - p["err_top"] - p["rel"] * loss
     return np.where(ok, np.maximum(lb, 0.0), 0.0)
 
 
@@ -178,10 +200,13 @@ def _vertex_bound(p, delta):
     nu_lin = top[..., None] * r - p["hc"][..., :1] * p["gc"]          # (k, q, n)
     nu = top[..., None] + s[..., None] * np.real(nu_lin @ steps)
     den = np.abs(1.0 + s[..., None] * (r @ steps))
-    # rounding of X (relative n eps cond) carried through ν and p, per vertex
-    unit = ROUNDING * p["n"] * EPS * p["cond"]
-    err_nu = unit * (top + np.abs(s) * (np.abs(nu_lin) @ d))
-    err_den = unit * (1.0 + np.abs(s) * (np.abs(r) @ d))
+    # rounding of X (see _centre_pieces) carried through ν and p, for every vertex
+    rn, gn, hn, dn = (np.linalg.norm(r, axis=-1), np.linalg.norm(p["gc"], axis=-1),
+                      np.abs(p["hc"][..., 0]), float(np.linalg.norm(d)))
+    mag = top * rn + hn * gn
+    err_nu = (p["err_top"] * (1.0 + s * rn * dn) + p["rel"] * s * mag * dn
+              + ROUNDING * p["n"] * EPS * s * mag * np.sum(d))
+    err_den = p["rel"] * s * rn * dn + ROUNDING * p["n"] * EPS * (1.0 + s * rn * np.sum(d))
     low = np.min((nu - err_nu[..., None]) / (den + err_den[..., None]), axis=-1)
     return np.where(p["ok"] & np.isfinite(low), np.maximum(low, 0.0), 0.0)
 
@@ -190,115 +215,7 @@ def _vertex_bound(p, delta):
 _VERTEX_SIGNS = {}
 
 
-# -- instability proofs ------------------------------------------------------------------
-
-def faddeev_leverrier(A):
-    """``(c, N)``: char. poly coefficients ``[1, c_1..c_n]``, ``adj(zI - A) = Σ N_k z^{n-1-k}``."""
-    n = A.shape[0]
-    N = [np.eye(n)]
-    c = [1.0]
-    for k in range(1, n + 1):
-        AN = A @ N[-1]
-        c.append(-np.trace(AN) / k)
-        if k < n:
-            N.append(AN + c[-1] * np.eye(n))
-    return np.array(c), N
-
-
-def charpoly_data(data):
-    """``(coef, Q)``: ``det(zI - Â + s F C̃) = Σ_k (coef + s [0, Q F])_k z^{n-k}`` (m_y = 1)."""
-    coef, N = faddeev_leverrier(data.A)
-    return coef, np.array([(data.Ct @ Nk)[0] for Nk in N])
-
-
-def jury_data(data):
-    """Affine maps F -> the necessary Schur conditions of every mode (m_y = 1).
-
-    Returns ``(v0, W)``: for mode i and condition r, the value at F is
-    ``v0[i, r] + W[i, r] @ F.ravel()``; a mode is Schur stable only if every
-    value is >= 0.  Rows: ``p(1)``, ``(-1)^n p(-1)``, ``1 ∓ a_n`` and
-    ``binom(n, k) ∓ a_k`` for k < n.
-    """
-    n = data.n
-    c, Q = data.charpoly                                   # Q[k-1, j]: coef of z^{n-k}
-    signs = (-1.0) ** np.arange(n + 1)
-    rows, offs = [np.ones(n + 1), signs], [0.0, 0.0]
-    for kk in range(1, n + 1):
-        e = np.zeros(n + 1)
-        e[kk] = 1.0
-        bound = 1.0 if kk == n else float(comb(n, kk))
-        rows += [-e, e]
-        offs += [bound, bound]
-    L = np.array(rows)                                     # (r, n+1) on [1, a_1..a_n]
-    v0 = np.array(offs) + L @ c                            # at F = 0
-    Wq = L[:, 1:] @ Q                                      # (r, n): per unit s F
-    v0 = np.repeat(v0[None], data.s.size, axis=0)
-    W = data.s[:, None, None] * Wq[None]
-    return v0, W
-
-
-def jury_unstable(data, Fc, delta):
-    """Whether a necessary Schur condition fails for some mode on the whole box."""
-    if data.jury is None:
-        return False
-    v0, W = data.jury
-    f, d = Fc.ravel(), delta.ravel()
-    centre = v0 + W @ f
-    spread = np.abs(W) @ d
-    slack = 1e3 * EPS * (np.abs(v0) + np.abs(W) @ (np.abs(f) + d) + 1.0)
-    return bool(np.any(centre + spread + slack < 0.0))
-
-
-def schur_cohn_data(data):
-    """Quadratic necessary Schur conditions of every mode, after one Schur–Cohn step (m_y = 1).
-
-    With ``p(z) = Σ_k a_k z^{n-k}`` (a_0 = 1) and ``|a_n| < 1``, Rouché on the
-    unit circle gives: p is Schur stable iff ``p_1(z) = (p(z) - a_n z^n p(1/z)) / z``
-    is, ``p_1(z) = Σ_{k<n} c_k z^{n-1-k}``, ``c_k = a_k - a_n a_{n-k}``,
-    ``c_0 = 1 - a_n² > 0``.  Necessary for that: ``p_1(1) >= 0``,
-    ``(-1)^{n-1} p_1(-1) >= 0``, ``c_0 ∓ c_{n-1} >= 0`` (for n = 3, with
-    :func:`jury_data`, these are also sufficient).  Each condition is
-    ``L1(F) - a_n(F) L2(F)`` with ``L1 = Σ w_k a_k`` and ``L2 = Σ w_k a_{n-k}``
-    affine in F.  Returns ``(l1, L1, l2, L2, an, An)``: per mode and condition,
-    the values at F = 0 and the gradients (``an``, ``An`` per mode).
-    """
-    n = data.n
-    coef, Q = data.charpoly                                # a(F) = coef + s [0, Q F]
-    grad = np.concatenate([np.zeros((1, n)), Q])           # d a_k / d(s F), (n+1, n)
-    k = np.arange(n)
-    weights = [np.ones(n), (-1.0) ** k]
-    for sign in (-1.0, 1.0):
-        w = np.zeros(n)
-        w[0], w[n - 1] = 1.0, w[n - 1] + sign
-        weights.append(w)
-    Wt = np.array(weights)                                 # (r, n) on c_0 .. c_{n-1}
-    l1, l2 = Wt @ coef[:n], Wt @ coef[n - k]
-    L1, L2 = Wt @ grad[:n], Wt @ grad[n - k]
-    sv = data.s[:, None, None]
-    return (np.repeat(l1[None], data.s.size, 0), sv * L1[None],
-            np.repeat(l2[None], data.s.size, 0), sv * L2[None],
-            np.full(data.s.size, coef[n]), data.s[:, None] * grad[n][None])
-
-
-def schur_cohn_unstable(data, Fc, delta):
-    """Whether a condition of :func:`schur_cohn_data` fails for some mode on the whole box.
-
-    ``g(F_c + Δ) = g(F_c) + ∇g(F_c) Δ - (∇a_n Δ)(∇L2 Δ)`` exactly, so
-    ``max_box g <= g_c + |∇g| δ + (|∇a_n| δ)(|∇L2| δ)``.
-    """
-    if data.schur is None:
-        return False
-    l1, L1, l2, L2, an, An = data.schur
-    f, d = Fc.ravel(), delta.ravel()
-    v1, v2, va = l1 + L1 @ f, l2 + L2 @ f, an + An @ f          # (k, r), (k, r), (k,)
-    g = v1 - va[:, None] * v2
-    grad = L1 - va[:, None, None] * L2 - v2[..., None] * An[:, None, :]
-    top = g + np.abs(grad) @ d + (np.abs(An) @ d)[:, None] * (np.abs(L2) @ d)
-    size = (np.abs(l1) + np.abs(L1) @ (np.abs(f) + d)
-            + (np.abs(an) + np.abs(An) @ (np.abs(f) + d))[:, None]
-            * (np.abs(l2) + np.abs(L2) @ (np.abs(f) + d)) + 1.0)
-    return bool(np.any(top + 1e3 * EPS * size < 0.0))
-
+# -- zero exclusion on circles -----------------------------------------------------------
 
 def circle_unstable(data, mats, Fc, delta, ev):
     """Whether some mode keeps a pole outside the unit circle on the whole box.
@@ -333,13 +250,17 @@ def circle_unstable(data, mats, Fc, delta, ev):
     cz = np.array([c[1] for c in circles], complex)
     cr = np.array([c[2] for c in circles])
     levels = (1, 8, 64) if data.jury is not None else (1, 8)
+    # the count that must not change: >= 1 pole inside a small circle, < n inside |z| = 1
+    unit_circle = (cz == 0) & (cr == 1.0)
     for pts in CIRCLE_POINTS * np.array(levels):
         if data.jury is not None:
-            margin, lip = _rouche_margin(data, idx, Fc, delta, cz, cr, pts)
+            margin, lip, inside = _rouche_margin(data, idx, Fc, delta, cz, cr, pts)
+            counted = np.where(unit_circle, (inside >= 0) & (inside < data.n), inside >= 1)
         else:
-            margin, lip = np.array([_resolvent_margin(data, mats[i], i, delta, z, r, pts)
+            margin, lip = np.array([_resolvent_margin(data, mats[i], i, Fc, delta, z, r, pts)
                                     for i, z, r in circles]).T
-        if np.any(margin > lip * np.pi / pts):
+            counted = np.ones(margin.shape, bool)      # eigvals, protected by the slack
+        if np.any((margin > lip * np.pi / pts) & counted):
             return True
         if not np.any(margin > 0):
             return False
@@ -347,7 +268,12 @@ def circle_unstable(data, mats, Fc, delta, ev):
 
 
 def _rouche_margin(data, idx, Fc, delta, cz, cr, pts):
-    """Per circle ``(min_l m(ζ_l), Lipschitz constant of m in the angle)``.
+    """Per circle ``(min_l m(ζ_l), Lipschitz constant of m in the angle, roots inside)``.
+
+    The roots of ``p_c`` inside the circle are counted by the winding number of
+    the samples (-1 when the samples cannot prove it); the count is not taken
+    from the computed eigenvalues, which may sit on the wrong side of a circle
+    near a root.
 
     ``m(ζ)`` is a lower bound of ``min_box |p_F(ζ)|``: the value set
     ``p_c(ζ) + s_i Σ_j [-δ_j, δ_j] q_j(ζ)`` is a zonotope, and its distance from
@@ -370,13 +296,19 @@ def _rouche_margin(data, idx, Fc, delta, cz, cr, pts):
     qv = V[..., 1:] @ Q                                     # (circles, pts, n): q_j(ζ)
     unit = np.where(pc != 0, np.conj(pc) / np.where(pc != 0, np.abs(pc), 1.0), 0.0)
     f = np.abs(pc) - s[:, None] * (np.abs(np.real(unit[..., None] * qv)) @ d)
-    lip = np.array([_shift_lipschitz(Pc[c], cz[c], cr[c])
-                    + s[c] * sum(d[j] * _shift_lipschitz(Q[:, j], cz[c], cr[c])
-                                 for j in range(d.size))
-                    for c in range(cz.size)])
+    lip_c = np.array([_shift_lipschitz(Pc[c], cz[c], cr[c]) for c in range(cz.size)])
+    lip = lip_c + np.array([s[c] * sum(d[j] * _shift_lipschitz(Q[:, j], cz[c], cr[c])
+                                       for j in range(d.size)) for c in range(cz.size)])
     big = np.abs(cz) + cr
-    slack = 1e3 * EPS * (np.sum(np.abs(Pc), axis=1) + s * np.sum(np.abs(Q) @ d) + 1.0) * big ** n
-    return np.min(f, axis=1) - slack, lip
+    # rounding of Pc = coef + s Q F_c and of the evaluations, before cancellation
+    size = np.sum(np.abs(coef)) + s * np.sum(np.abs(Q) @ (np.abs(Fc[:, 0]) + d))
+    slack = 1e3 * EPS * (size + 1.0) * np.maximum(big, 1.0) ** n
+    # roots of p_c inside the circle: the winding number, exact from the samples
+    # when |p_c| stays above the Lipschitz allowance of a whole arc
+    steps = np.angle(np.roll(pc, -1, axis=1) / np.where(pc != 0, pc, 1.0))
+    winding = np.rint(np.sum(steps, axis=1) / (2 * np.pi)).astype(int)
+    sure = np.min(np.abs(pc), axis=1) - slack > lip_c * 2 * np.pi / pts
+    return np.min(f, axis=1) - slack, lip, np.where(sure, winding, -1)
 
 
 def _shift_lipschitz(coef, z0, r):
@@ -390,42 +322,17 @@ def _shift_lipschitz(coef, z0, r):
     return total * (1.0 + 1e-12) + 1e-300
 
 
-def _resolvent_margin(data, A, i, delta, z, r, pts):
-    """``(min_l σ_min(ζ_l I - A) - s_i ‖δ‖_F ‖C̃‖₂, r)``."""
+def _resolvent_margin(data, A, i, Fc, delta, z, r, pts):
+    """``(min_l σ_min(ζ_l I - A) - s_i ‖δ‖_F ‖C̃‖₂ - slack, r)``.
+
+    The slack covers the rounding of ``A = Â - s_i F_c C̃`` before its
+    cancellation and of the SVDs: ``8 n eps max(‖Â‖ + s_i ‖F_c‖ ‖C̃‖ + r + |z|, 1)``.
+    """
     zeta = z + r * np.exp(2j * np.pi * np.arange(pts) / pts)
     smin = np.linalg.svd(zeta[:, None, None] * np.eye(data.n) - A, compute_uv=False)[:, -1]
     pert = data.s[i] * np.linalg.norm(delta) * data.ct_norm
-    slack = 8.0 * data.n * EPS * max(np.linalg.norm(A, 2), 1.0)
+    size = (np.linalg.norm(data.A, 2) + data.s[i] * np.linalg.norm(Fc, 2) * data.ct_norm
+            + r + abs(z))
+    slack = 8.0 * data.n * EPS * max(size, 1.0)
     return float(np.min(smin)) - pert - slack, r
 
-
-def stabilising_box(data):
-    """``(lo, hi)`` of a box holding every F that makes every mode Schur stable, or None.
-
-    m_y = 1 only: the necessary conditions of :func:`jury_data` are affine in F,
-    so each side of the box is a linear programme over their intersection
-    (scipy's HiGHS), widened by a relative 1e-6 for the LP's tolerance.  None
-    when m_y > 1 or a programme is unbounded or fails.
-    """
-    from scipy.optimize import linprog
-
-    if data.jury is None:
-        return None
-    v0, W = data.jury
-    A_ub = -W.reshape(-1, W.shape[-1])
-    b_ub = v0.ravel()
-    lo, hi = [], []
-    for j in range(data.n):
-        e = np.zeros(data.n)
-        e[j] = 1.0
-        ends = []
-        for sign in (1.0, -1.0):
-            res = linprog(sign * e, A_ub=A_ub, b_ub=b_ub, bounds=(None, None), method="highs")
-            if res.status != 0:
-                return None
-            ends.append(float(res.x[j]))
-        lo.append(ends[0])
-        hi.append(ends[1])
-    lo, hi = np.array(lo), np.array(hi)
-    pad = 1e-6 * np.maximum(hi - lo, 1.0) + 1e-9
-    return (lo - pad).reshape(-1, 1), (hi + pad).reshape(-1, 1)

@@ -3,7 +3,8 @@
 
 A box is a centre ``F_c`` and half-widths δ (arrays of F's shape).  Its lower
 bound is the largest of its parent's and of the validated frequency bounds of
-:mod:`._bnb_bounds` (inf when an instability proof holds); boxes are taken
+:mod:`._bnb_bounds` (inf when an instability proof of :mod:`._bnb_bounds` or
+:mod:`._bnb_polynomial` holds); boxes are taken
 lowest bound first and bisected along the entry that costs the bound most.  A
 box whose bound reaches ``upper (1 - rtol)`` is discarded, its bound kept: at
 the end ``lower`` is the smallest bound of every leaf, so no gain of the search
@@ -16,8 +17,8 @@ import time
 import numpy as np
 
 from ..analysis.family import ModeFamily
-from ._bnb_bounds import (BASE_THETAS, circle_unstable, frequency_bounds, jury_unstable,
-                          pole_thetas, schur_cohn_unstable)
+from ._bnb_bounds import BASE_THETAS, circle_unstable, frequency_bounds, pole_thetas
+from ._bnb_polynomial import jury_unstable, schur_cohn_unstable
 
 __all__ = []  # private module
 

@@ -8,7 +8,8 @@ import numpy as np
 from .._validation import as_fraction, as_positive_float, as_positive_int
 from ..core.problem import as_gain, as_problem, require_undirected
 from ..exceptions import DimensionError, InputTypeError, ParameterError
-from ._bnb_bounds import ModeData, stabilising_box
+from ._bnb_bounds import ModeData
+from ._bnb_polynomial import stabilising_box
 from ._bnb_search import Search
 
 __all__ = []  # private module
