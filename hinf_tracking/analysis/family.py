@@ -34,52 +34,14 @@ from ._norm_cache import NormCache
 from ._realisation import real_realisation, signal_names, stable_mode_norm
 from ._variation import (fixed_unstable_pole, pole_stays_outside, second_order_sup,
                          variation_bound, woodbury_gains)
+from .grouping import unique_eigenvalues
 
+# unique_eigenvalues is re-exported here, where the mode loops that use it live
 __all__ = ["ModeFamily", "unique_eigenvalues", "PROGRESS_MIN_MODES"]
 
 #: per-mode loops over more distinct modes than this show a tqdm progress bar
 #: (when ``progress`` is None and stderr is a terminal)
 PROGRESS_MIN_MODES = 2000
-
-
-def unique_eigenvalues(eigenvalues, rtol=1e-12):
-    """Group eigenvalues equal within ``rtol * max(1, |λ|)``.
-
-    Parameters
-    ----------
-    eigenvalues : array_like, 1-D
-        Finite, real or complex.
-    rtol : float, optional
-        Relative grouping tolerance, ``>= 0``.
-
-    Returns
-    -------
-    unique : ndarray
-        One representative per group, sorted (by real, then imaginary part).
-    inverse : ndarray of int
-        ``unique[inverse] ≈ eigenvalues``.
-
-    Examples
-    --------
-    >>> from hinf_tracking.analysis.family import unique_eigenvalues
-    >>> u, inv = unique_eigenvalues([0.5, 0.2, 0.5 + 1e-15])
-    >>> u.tolist(), inv.tolist()
-    ([0.2, 0.5], [1, 0, 1])
-    """
-    ev = as_vector(eigenvalues, "eigenvalues", allow_complex=True, allow_empty=True)
-    rtol = as_nonneg_float(rtol, "rtol")
-    if ev.size == 0:
-        return ev, np.zeros(0, dtype=int)
-    order = np.lexsort((np.imag(ev), np.real(ev)))
-    sorted_ev = ev[order]
-    gaps = np.abs(np.diff(sorted_ev))
-    scale = rtol * np.maximum(1.0, np.abs(sorted_ev[1:]))
-    new_group = np.concatenate([[True], gaps > scale])
-    group_id = np.cumsum(new_group) - 1
-    unique = sorted_ev[new_group]
-    inverse = np.empty(ev.size, dtype=int)
-    inverse[order] = group_id
-    return unique, inverse
 
 
 def _lams(lams, allow_empty=True):
@@ -359,6 +321,18 @@ class ModeFamily:
     def network_norm(self, progress=None):
         """``(norm, fpeak)``: :meth:`worst_mode` without λ (the network norm, Theorem 1;
         0.0 when D̆ has no eigenvalue), in the return shape of :func:`hinf_tracking.hinfnorm`.
+
+        Parameters
+        ----------
+        progress : bool or None, optional
+            As in :meth:`worst_mode`.
+
+        Returns
+        -------
+        norm : float
+            The largest exact mode norm (inf when a mode is not Schur stable).
+        fpeak : float
+            Its peak frequency, in rad per time unit.
 
         Examples
         --------
