@@ -174,3 +174,39 @@ def test_design_with_optimality_reports_the_bracket_in_its_summary_and_the_cli_t
     assert "optimum_bracket" in d.summary() and d.summary()["optimum_bracket"] is None
     text = "\n".join(_designs_text({"infeasible": [], "summaries": [d.summary(), s]}, None))
     assert "the optimum over every gain is in" in text
+
+
+def _unobservable_problem():
+    """m_y = 1 with a leader mode that E does not see (found by a review): the
+    stabilising-box programmes are unbounded and the box falls back to the seed's."""
+    A = np.array([[-0.09945118682371472, 0.36005024584367934, 0.],
+                  [-0.36005024584367934, -0.09945118682371472, 0.],
+                  [0., 0., 0.3778392357014222]])
+    adj = np.array([[0., 0., 0., 0., 0.],
+                    [0.5634334055530106, 0., 1.0187339445592172, 1.8150559961509845, 0.],
+                    [0., 1.0187339445592172, 0., 1.3764134787659978, 0.8881331314719463],
+                    [1.4236606306722506, 1.8150559961509845, 1.3764134787659978, 0.,
+                     1.871168724061601],
+                    [1.7286253825059823, 0., 0.8881331314719463, 1.871168724061601, 0.]])
+    C = np.array([[0.8684602112115102, -1.1297159617807548, -0.4218588261783162],
+                  [0.2429388530987352, 1.8014208584493328, -0.7644641157203993]])
+    return ht.TrackingProblem(A, 1, [[0.]], [[0.28403814525037085]], adj,
+                              [[0.21057181237528058]], C, h=0.5482504494255231)
+
+
+def test_a_box_around_the_seed_gives_no_global_network_bound():
+    """The gain below lies outside the seed's box and beats that box's two-mode lower
+    end; the network bound must not claim the box's end for every gain."""
+    prob = _unobservable_problem()
+    outside = np.array([[2.3984462396956685], [0.02367268308743233], [4.6490174884064865]])
+    nb = network_lower_bound(prob, time_limit=5)
+    assert nb.details["box_kind"] != "stabilising" and nb.method == "single-mode"
+    assert nb.lower == nb.gamma_single <= J(prob, outside)
+    assert "box" in nb.details["reason"]
+    opt = global_optimum(prob, F0=[[0.0], [0.0], [1.0]], time_limit=5)
+    assert opt.details["box_kind"] == "around the seed" and "search box" in opt.summary()
+    from hinf_tracking.synthesis.optimality import with_optimality
+
+    d = with_optimality(ht.tune(prob, np.array([[0.0], [0.0], [1.0]]), maxiter=5),
+                        time_limit=5.0)
+    assert d.best_lower_bound == d.lower_bound <= J(prob, outside)

@@ -189,11 +189,14 @@ class Design:
     def best_lower_bound(self):
         """The tightest proven lower bound known for this problem: γ_single, or the
         optimum bracket's / network bound's lower end when
-        :func:`~hinf_tracking.synthesis.optimality.with_optimality` computed one."""
+        :func:`~hinf_tracking.synthesis.optimality.with_optimality` computed one
+        (the optimum's only when its box holds every stabilising gain)."""
         known = [self.lower_bound]
-        for key in ("optimum", "network_bound"):
-            if key in self.details:
-                known.append(float(self.details[key]["lower"]))
+        optimum = self.details.get("optimum")
+        if optimum is not None and optimum.get("box") == "stabilising":
+            known.append(float(optimum["lower"]))     # a box's own bracket is not global
+        if "network_bound" in self.details:
+            known.append(float(self.details["network_bound"]["lower"]))
         return float(max(known))
 
     @property

@@ -29,8 +29,10 @@ class NetworkLowerBound(NormBracket):
     Attributes
     ----------
     lower : float
-        Proven: ``J(F) >= lower`` for every gain F (of the search box when
-        ``details["box_kind"]`` is not "stabilising").
+        Proven: ``J(F) >= lower`` for every gain F.  The two-mode search's
+        lower end counts only when its box holds every stabilising gain
+        (``details["box_kind"] == "stabilising"``); otherwise `lower` is
+        γ_single's and the box's bracket is in `two_mode`.
     upper : float
         The exact *network* norm J of `F` (all modes): the optimum of J lies
         in ``[lower, upper]``.
@@ -39,9 +41,10 @@ class NetworkLowerBound(NormBracket):
     gamma_single : float
         The proven lower end of γ_single (:func:`single_mode_lower_bound`).
     method : str
-        "two-mode branch and bound" or "single-mode" (F has too many entries).
+        "two-mode branch and bound", or "single-mode" (F has too many entries,
+        or the search box is not the stabilising one; ``details["reason"]``).
     two_mode : tuple of float
-        The two-mode search's own bracket ``(lower, upper)``.
+        The two-mode search's own bracket ``(lower, upper)`` over its box.
     lams : tuple of float
         ``(λ_min, λ_max)``.
     boxes_explored : int
@@ -82,7 +85,11 @@ def network_lower_bound(problem, *, rtol=0.01, time_limit=60.0, box=None, F0=Non
     by the branch and bound of :func:`~hinf_tracking.synthesis.optimum.global_optimum`
     run on these two modes only (its lower end is proven for every gain of
     the search box; for m_y = 1 the default box holds every gain that
-    stabilises the two modes, hence every gain with a finite J).  Each single
+    stabilises the two modes, hence every gain with a finite J, when its
+    linear programmes are bounded).  Only that box's lower end is used: with
+    any other box (m_y > 1, an unobservable ``(C̃, Â)`` whose characteristic
+    polynomial leaves entries of F free, or a given `box`) the bound is
+    γ_single's and the two-mode bracket is reported for the box.  Each single
     mode is an output-injection problem in ``L = s F``, so
     ``J₂ >= J(F) >= γ_single`` too; the returned bound is the larger of the two
     proven ends.  Unlike γ_single, it sees that one F must serve two scalings
@@ -146,9 +153,17 @@ def network_lower_bound(problem, *, rtol=0.01, time_limit=60.0, box=None, F0=Non
              if search.F is not None else float("inf"))
     details = {"box_kind": box_kind, "status": status,
                "box": (readonly(box[0]), readonly(box[1]))}
+    # the two-mode lower end holds for every gain only when the box holds every
+    # stabilising gain; otherwise it is the box's, and the bound is γ_single's
+    every_gain = box_kind == "stabilising"
+    if not every_gain:
+        details["reason"] = (f"the search box ({box_kind}) need not hold every stabilising "
+                             "gain: the two-mode bracket is the box's only")
+    two_mode_lower = float(search.lower) if every_gain else -np.inf
     return NetworkLowerBound(
-        lower=float(max(min(search.lower, upper), single)), upper=upper,
-        F=readonly(search.F), gamma_single=single, method="two-mode branch and bound",
+        lower=float(max(min(two_mode_lower, upper), single)), upper=upper,
+        F=readonly(search.F), gamma_single=single,
+        method="two-mode branch and bound" if every_gain else "single-mode",
         two_mode=(float(search.lower), float(search.upper)), lams=lams,
         boxes_explored=search.boxes, elapsed=elapsed, details=MappingProxyType(details))
 

@@ -138,7 +138,10 @@ def global_optimum(problem, *, rtol=0.01, time_limit=600.0, box=None, F0=None,
         The search box, arrays of F's shape.  Default for m_y = 1: the bounding
         box (linear programmes) of the polytope cut out by the necessary Schur
         conditions of every mode; it holds *every* stabilising gain, so the
-        optimum is then global.  For m_y > 1: ``F_seed ± max(1, 2|F_seed|)``
+        optimum is then global (``details["box_kind"] == "stabilising"``).
+        Otherwise — m_y > 1, or programmes that are unbounded because
+        ``(C̃, Â)`` is not observable and some entries of F leave the
+        characteristic polynomial unchanged — ``F_seed ± max(1, 2|F_seed|)``
         around the best seed, and the optimum is certified *within the box* only.
     F0 : array_like or list of array_like, optional
         Seed gains (upper ends).  None: ``tune(problem, radius_max=None)`` within
