@@ -130,3 +130,51 @@ def test_property_lower_bound_below_every_mode_of_stabilising_gains(data):
         assert np.all(finite >= b.lower * (1 - 1e-9))
         if b.upper <= b.lower * (1 + 1e-4):                 # a tight bracket
             assert np.all(finite >= b.value * (1 - 2e-4))
+
+
+def _mp_pencil_stable_count(A, Ct, B, C, gamma, t, dps=80):
+    """Eigenvalues of the filtering DARE's extended pencil inside the unit circle, in
+    80-digit arithmetic (the reference for a count that double precision gets wrong)."""
+    import mpmath as mp
+
+    with mp.workdps(dps):
+        n, k, p = A.shape[0], Ct.shape[0], C.shape[0]
+        a = mp.matrix(A.T.tolist()) / mp.mpf(t)
+        b = mp.matrix(np.hstack([Ct.T, C.T]).tolist())
+        q = mp.matrix((B @ B.T).tolist())
+        m = k + p
+        size = 2 * n + m
+        H, J = mp.zeros(size, size), mp.zeros(size, size)
+        for i in range(n):
+            for j in range(n):
+                H[i, j], H[n + i, j], J[n + i, n + j] = a[i, j], -q[i, j], a[j, i]
+            H[n + i, n + i], J[i, i] = 1, 1
+            for j in range(m):
+                H[i, 2 * n + j], J[2 * n + j, n + i] = b[i, j], -b[i, j]
+        for j in range(k, m):
+            H[2 * n + j, 2 * n + j] = -mp.mpf(gamma) ** 2
+        shift = mp.mpf("0.37")
+        mu = mp.eig(mp.inverse(H - shift * J) * J, left=False, right=False)
+        z = [shift + 1 / x for x in mu if abs(x) > mp.mpf(10) ** -40]
+        return sum(abs(zz) < 1 for zz in z)
+
+
+def test_riccati_count_proof_is_refused_when_a_jordan_chain_blurs_it():
+    """A leader with a Jordan chain of length 4 at z = 1: at t = 1 + 1e-5 the scaled
+    zeros sit 1e-5 inside the circle and split by eps^(1/4) ~ 1e-4, so double
+    precision counted 3 stable pencil eigenvalues for 5 states (80 digits: 5) and
+    claimed γ_single >= 0.300019 from it (found by a review)."""
+    from hinf_tracking.synthesis._bound_riccati import _probe
+
+    n = 5
+    A = np.eye(n)
+    A[-1, -1] = 0.5
+    A[np.arange(1, n), np.arange(n - 1)] = 1.0
+    Ct, B, C = np.eye(n)[-1:], np.eye(n)[:, -1:], 0.3 * np.eye(n)
+    gamma, t = 0.3000220289172243, 1.00001
+    assert _mp_pencil_stable_count(A, Ct, B, C, gamma, t) == n      # no proof exists
+    assert not _probe(A / t, B, Ct, C, gamma, True, verify=False, robust=True)["proof"]
+    prob = ht.TrackingProblem(A, 1, [[0.5]], [[1.0]], np.array([[0, 0], [1.0, 0]]), [[1.0]],
+                              C, h=0.5)
+    lb = ht.synthesis.single_mode_lower_bound(prob)
+    assert lb.lower < gamma / t - 1e-9    # the false proof is not the lower end

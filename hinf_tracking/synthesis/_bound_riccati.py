@@ -29,13 +29,16 @@ _EPS_REG = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
 _MAX_PROBES = 80
 
 
-def _pencil_dare(a, b, q, r):
+def _pencil_dare(a, b, q, r, robust=False):
     """Stabilising solution of ``aᵀXa - X - aᵀXb(r + bᵀXb)⁻¹bᵀXa + q = 0``.
 
-    Returns ``(X or None, reason, ok_for_proof)``: ``X`` None with a reason when
+    Returns ``(X or None, reason, ok_for_proof, cond(U1))``: ``X`` None with a reason when
     the ordered extended pencil has no n-dimensional stable deflating subspace
     (a proof that no stabilising solution exists, ``ok_for_proof=True``) or
-    when that subspace is numerically not a graph (inconclusive).
+    when that subspace is numerically not a graph (inconclusive).  With
+    ``robust=True`` a wrong count is a proof only when the unit circle is
+    clear of the pencil's rounding-level pseudospectrum
+    (:func:`_circle_clear`); otherwise it is inconclusive.
     """
     n, m = b.shape
     H = np.zeros((2 * n + m, 2 * n + m))
@@ -54,28 +57,62 @@ def _pencil_dare(a, b, q, r):
     try:
         _, _, alpha, beta, _, Z = sla.ordqz(H2, J2, sort="iuc", output="real")
     except (ValueError, sla.LinAlgError) as exc:
-        return None, f"QZ failed ({exc})", False
+        return None, f"QZ failed ({exc})", False, np.inf
     with np.errstate(divide="ignore", invalid="ignore"):
         mod = np.abs(alpha) / np.abs(beta)
     mod = np.where(np.abs(beta) == 0, np.inf, mod)
     on_circle = np.abs(mod - 1.0) <= 1e-9
-    if np.any(on_circle):
-        return None, "the symplectic pencil has eigenvalues on the unit circle", True
     n_in = int(np.sum(mod < 1.0))
-    if n_in != n:
-        return None, f"{n_in} stable pencil eigenvalues for {n} states", True
+    if np.any(on_circle) or n_in != n:
+        reason = ("the symplectic pencil has eigenvalues on the unit circle"
+                  if np.any(on_circle) else f"{n_in} stable pencil eigenvalues for {n} states")
+        if robust and (np.any(on_circle) or not _circle_clear(H2, J2)):
+            return None, reason + " (not resolved from the circle at rounding level)", False, \
+                np.inf
+        return None, reason, True, np.inf
     U1, U2 = Z[:n, :n], Z[n:, :n]
-    if np.linalg.cond(U1) > 1e12:
-        return None, f"stable subspace is not a graph (cond(U1) = {np.linalg.cond(U1):.2g})", \
-            False
+    cond = float(np.linalg.cond(U1))
+    if cond > 1e12:
+        return None, f"stable subspace is not a graph (cond(U1) = {cond:.2g})", False, cond
     X = np.linalg.solve(U1.T, U2.T).T
     asym = np.linalg.norm(X - X.T) / max(1.0, np.linalg.norm(X))
     if asym > 1e-6:
-        return None, f"Riccati solution not symmetric (relative {asym:.2g})", False
-    return 0.5 * (X + X.T), "", True
+        return None, f"Riccati solution not symmetric (relative {asym:.2g})", False, cond
+    return 0.5 * (X + X.T), "", True, cond
 
 
-def _probe(A, B, Ct, C, gamma, regular, verify=True):
+#: SVDs allowed to :func:`_circle_clear` per pencil
+_CLEAR_BUDGET = 4000
+
+
+def _circle_clear(H, J):
+    """Whether ``σ_min(H - zJ) > 32 k eps (‖H‖ + ‖J‖)`` on the whole unit circle.
+
+    Then no pencil within the backward error of QZ has an eigenvalue on the
+    circle, so the computed count of eigenvalues inside is the exact one.
+    ``θ -> σ_min(H - e^{jθ}J)`` is ‖J‖-Lipschitz: arcs of [0, π] (the pencil is
+    real) are bisected until each midpoint clears the margin by ‖J‖ times the
+    half-width, within :data:`_CLEAR_BUDGET` SVDs.
+    """
+    k = H.shape[0]
+    nj = float(np.linalg.norm(J, 2))
+    margin = 32 * k * np.finfo(float).eps * (float(np.linalg.norm(H, 2)) + nj)
+    half = np.pi / 128
+    arcs = list(np.linspace(half, np.pi - half, 64))
+    spent = 0
+    while arcs:
+        if spent + len(arcs) > _CLEAR_BUDGET:
+            return False
+        z = np.exp(1j * np.array(arcs))
+        smin = np.linalg.svd(H[None] - z[:, None, None] * J[None], compute_uv=False)[:, -1]
+        spent += len(arcs)
+        open_ = [c for c, v in zip(arcs, smin) if not v - nj * half > margin]
+        half /= 2
+        arcs = [c + sgn * half for c in open_ for sgn in (-1.0, 1.0)]
+    return True
+
+
+def _probe(A, B, Ct, C, gamma, regular, verify=True, robust=False):
     """Riccati test at level γ.
 
     Returns a dict with ``status`` ("feasible", "infeasible" or
@@ -89,7 +126,7 @@ def _probe(A, B, Ct, C, gamma, regular, verify=True):
     b = np.hstack([Ct.T, C.T])
     r = np.zeros((k + p, k + p))
     r[k:, k:] = -gamma**2 * np.eye(p)
-    X, reason, sure = _pencil_dare(A.T, b, B @ B.T, r)
+    X, reason, sure, cond_u1 = _pencil_dare(A.T, b, B @ B.T, r, robust=robust)
     out = {"gamma": float(gamma), "status": "infeasible", "proof": False, "reason": reason}
     if X is None:
         out["status"] = "infeasible" if sure else "inconclusive"
@@ -119,6 +156,8 @@ def _probe(A, B, Ct, C, gamma, regular, verify=True):
         Ru = Ct @ Xt @ Ct.T
         rmin = float(np.linalg.eigvalsh(Ru)[0])
         checks.append(("C̃X̃C̃ᵀ ≻ 0", rmin / max(1.0, float(np.linalg.norm(Ru, 2)))))
+    if robust:      # a failed condition proves only beyond the rounding of X
+        bad = max(bad, 1e3 * X.shape[0] * np.finfo(float).eps * cond_u1)
     for name, val in checks:
         if val <= ok:
             sure = val < -bad
@@ -158,16 +197,25 @@ def _bisect(A, B, Ct, C, regular, rtol, hi_hint=None, verify=True):
     """Bisection of the Riccati test on (A, B, Ct, C).
 
     Returns ``(best feasible probe or None, largest proved-infeasible γ, history)``.
+    The probes that would prove infeasibility are re-tested with
+    ``robust=True`` (largest first) and only one that passes is the proof: the
+    bisection's own probes steer it but do not prove.
     """
     history = []
+    proofs = []
+
+    def proved_level():
+        for g in sorted(proofs, reverse=True):
+            if _probe(A, B, Ct, C, g, regular, verify=False, robust=True)["proof"]:
+                return max(g, lo0)
+        return lo0
 
     def probe(g):
         res = _probe(A, B, Ct, C, g, regular, verify)
         history.append((res["gamma"], res["status"], res["reason"]))
         return res
 
-    lo = markov_bound(A, B, Ct, C)
-    proved = lo
+    lo = lo0 = markov_bound(A, B, Ct, C)
     hi = hi_hint if hi_hint is not None and np.isfinite(hi_hint) else None
     if hi is None:
         hi = _kalman_norm(A, B, Ct, C)
@@ -181,10 +229,10 @@ def _bisect(A, B, Ct, C, regular, rtol, hi_hint=None, verify=True):
             best = res
             break
         if res["proof"]:
-            proved = max(proved, hi)
+            proofs.append(hi)
         hi *= 4.0
     if best is None:
-        return None, proved, history
+        return None, proved_level(), history
     hi = best["norm"] * (1 + GAMMA_RTOL) if best["norm"] > lo else hi
     if lo <= 0:
         g = hi / 4.0
@@ -195,11 +243,11 @@ def _bisect(A, B, Ct, C, regular, rtol, hi_hint=None, verify=True):
                 g /= 4.0
             else:
                 if res["proof"]:
-                    proved = max(proved, g)
+                    proofs.append(g)
                 lo = g
                 break
         if lo <= 0:
-            return best, proved, history
+            return best, proved_level(), history
     while hi / lo - 1.0 > rtol and len(history) < _MAX_PROBES:
         mid = np.sqrt(lo * hi)
         res = probe(mid)
@@ -209,9 +257,9 @@ def _bisect(A, B, Ct, C, regular, rtol, hi_hint=None, verify=True):
             hi = min(mid, res["norm"] * (1 + GAMMA_RTOL))
         else:
             if res["proof"]:
-                proved = max(proved, mid)
+                proofs.append(mid)
             lo = mid
-    return best, proved, history
+    return best, proved_level(), history
 
 
 class _Sweep:
