@@ -2,11 +2,13 @@
 
 Conventions as in :mod:`.optimum`: undirected follower graphs, modes
 ``T_i(F) = (Â - s_i F C̃, B̂ω, C, 0)`` with ``s_i = 1 - λ_i``, and
-``J(F) = max_i ‖T_i(F)‖∞``.  Only the two extreme modes enter:
+``J(F) = max_i ‖T_i(F)‖∞``.  Only the two extreme modes enter (both bounds,
+the branch and bound and the Markov bound of :mod:`._markov_bound`):
 ``T_min`` at ``λ_min`` (the largest scaling ``s = 1 - λ_min``) and ``T_max`` at
 ``λ_max`` (the smallest).
 """
 
+import time
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -16,6 +18,7 @@ from .._threads import single_threaded_blas
 from ..analysis.brackets import NormBracket
 from ..analysis.family import ModeFamily
 from .bounds import markov_lower_bound, single_mode_lower_bound
+from ._markov_bound import markov_network_bound
 from ._bnb_setup import (MAX_ENTRIES, as_seeds, check_arguments, filter_seeds, readonly,
                          run_search, too_many_entries)
 
@@ -41,8 +44,9 @@ class NetworkLowerBound(NormBracket):
     gamma_single : float
         The proven lower end of γ_single (:func:`single_mode_lower_bound`).
     method : str
-        "two-mode branch and bound", or "single-mode" (F has too many entries,
-        or the search box is not the stabilising one; ``details["reason"]``).
+        Which proven end `lower` is: "two-mode branch and bound",
+        "two-mode Markov" or "single-mode" (the branch and bound did not run,
+        ``details["reason"]``, or did not beat the others).
     two_mode : tuple of float
         The two-mode search's own bracket ``(lower, upper)`` over its box.
     lams : tuple of float
@@ -50,7 +54,9 @@ class NetworkLowerBound(NormBracket):
     boxes_explored : int
     elapsed : float
     details : mapping
-        ``box_kind``, ``status``, ``box`` and, for "single-mode", ``reason``.
+        ``box_kind``, ``status``, ``box``, ``markov`` (the Markov bound) and
+        ``markov_info`` (its certificate's numbers), and ``reason`` when the
+        branch and bound did not run or its box is not the stabilising one.
     """
 
     lower: float
@@ -73,7 +79,7 @@ class NetworkLowerBound(NormBracket):
 
 @single_threaded_blas
 def network_lower_bound(problem, *, rtol=0.01, time_limit=60.0, box=None, F0=None,
-                        max_entries=MAX_ENTRIES, max_boxes=10**7):
+                        max_entries=MAX_ENTRIES, max_boxes=10**7, solver="cvxopt"):
     """A lower bound on ``min_F max_i ‖T_i(F)‖∞`` from the two extreme modes.
 
     The argument.  For every gain F,
@@ -91,10 +97,24 @@ def network_lower_bound(problem, *, rtol=0.01, time_limit=60.0, box=None, F0=Non
     polynomial leaves entries of F free, or a given `box`) the bound is
     γ_single's and the two-mode bracket is reported for the box.  Each single
     mode is an output-injection problem in ``L = s F``, so
-    ``J₂ >= J(F) >= γ_single`` too; the returned bound is the larger of the two
-    proven ends.  Unlike γ_single, it sees that one F must serve two scalings
-    at once.  With too many entries for the branch and bound the bound falls
-    back to γ_single's proven end (``method="single-mode"``).
+    ``J₂ >= J(F) >= γ_single`` too.
+
+    For gains of any size, the two-mode Markov bound: with d the first j with
+    ``C̃ Â^j B̂ω ≠ 0``, the first d + 1 Markov parameters of every mode do not
+    depend on F and the next is ``C Â^{d+1} B̂ω - s_i (C F) C̃ Â^d B̂ω``; the
+    block Toeplitz matrix of these d + 2 parameters is a compression of the
+    mode's impulse-response operator, so its largest singular value is below
+    the mode's H∞ norm.  With ``C F`` relaxed to any matrix X, ``min_X`` of the
+    larger of the two extreme modes' values is a convex problem (an SDP, PICOS
+    `solver`); a point of its dual, re-checked in numpy (exactly positive
+    semidefinite factors; the residual of the dual equality paid for with a
+    bound on X), proves a lower end for every gain
+    (``details["markov_info"]``).  It sees that one F serves two scalings
+    even where the branch and bound cannot run.
+
+    The returned bound is the largest proven end of the three
+    (`method` says which): the branch and bound's (only when its box holds
+    every stabilising gain), the Markov bound's and γ_single's.
 
     Parameters
     ----------
@@ -111,6 +131,8 @@ def network_lower_bound(problem, *, rtol=0.01, time_limit=60.0, box=None, F0=Non
     max_entries : int, optional
         Above this many entries of F: the single-mode fallback.
     max_boxes : int, optional
+    solver : str, optional
+        PICOS SDP solver of the Markov bound.
 
     Returns
     -------
@@ -138,13 +160,18 @@ def network_lower_bound(problem, *, rtol=0.01, time_limit=60.0, box=None, F0=Non
         problem, "network_lower_bound", rtol, time_limit, max_entries)
     single = _single_lower(problem)
     lams = tuple(float(x) for x in problem.lambda_extremes)
+    t0 = time.perf_counter()
+    markov, markov_info = markov_network_bound(problem, 1.0 - np.array(lams), solver)
+    markov_s = time.perf_counter() - t0
+    floor, floor_method = max((single, "single-mode"), (markov, "two-mode Markov"))
     refusal = too_many_entries(problem, max_entries)
     if refusal:
         return NetworkLowerBound(
-            lower=single, upper=float("inf"), F=None, gamma_single=single,
-            method="single-mode", two_mode=(single, float("inf")), lams=lams,
-            boxes_explored=0, elapsed=0.0,
-            details=MappingProxyType({"reason": refusal}))
+            lower=floor, upper=float("inf"), F=None, gamma_single=single,
+            method=floor_method, two_mode=(floor, float("inf")), lams=lams,
+            boxes_explored=0, elapsed=markov_s,
+            details=MappingProxyType({"reason": refusal, "markov": markov,
+                                      "markov_info": markov_info}))
     seeds = as_seeds(F0, problem) if F0 is not None else filter_seeds(problem)
     modes = np.unique(np.array(lams))
     search, status, box, box_kind, elapsed = run_search(
@@ -152,20 +179,21 @@ def network_lower_bound(problem, *, rtol=0.01, time_limit=60.0, box=None, F0=Non
     upper = (float(ModeFamily(problem, search.F).network_norm()[0])
              if search.F is not None else float("inf"))
     details = {"box_kind": box_kind, "status": status,
-               "box": (readonly(box[0]), readonly(box[1]))}
+               "box": (readonly(box[0]), readonly(box[1])), "markov": markov,
+               "markov_info": markov_info}
     # the two-mode lower end holds for every gain only when the box holds every
     # stabilising gain; otherwise it is the box's, and the bound is γ_single's
     every_gain = box_kind == "stabilising"
     if not every_gain:
         details["reason"] = (f"the search box ({box_kind}) need not hold every stabilising "
                              "gain: the two-mode bracket is the box's only")
-    two_mode_lower = float(search.lower) if every_gain else -np.inf
+    two_mode_lower = float(min(search.lower, upper)) if every_gain else -np.inf
+    lower, method = max((two_mode_lower, "two-mode branch and bound"), (floor, floor_method))
     return NetworkLowerBound(
-        lower=float(max(min(two_mode_lower, upper), single)), upper=upper,
-        F=readonly(search.F), gamma_single=single,
-        method="two-mode branch and bound" if every_gain else "single-mode",
-        two_mode=(float(search.lower), float(search.upper)), lams=lams,
-        boxes_explored=search.boxes, elapsed=elapsed, details=MappingProxyType(details))
+        lower=float(lower), upper=upper, F=readonly(search.F), gamma_single=single,
+        method=method, two_mode=(float(search.lower), float(search.upper)), lams=lams,
+        boxes_explored=search.boxes, elapsed=elapsed + markov_s,
+        details=MappingProxyType(details))
 
 
 def _single_lower(problem):
