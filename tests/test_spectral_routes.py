@@ -367,3 +367,45 @@ def test_count_estimates_start_from_the_enclosure():
     src.count(lo + 0.4 * (hi - lo), lo + 0.5 * (hi - lo))            # two counted points
     below = int(np.sum(ev < lo + 0.5 * (hi - lo)))
     assert src.estimate(*right) == pytest.approx((ev.size - below) * 0.1 / 0.5)
+
+
+def _star(followers, pin):
+    rows = [1] + list(range(2, followers + 1)) + [1] * (followers - 1)
+    cols = [0] + [1] * (followers - 1) + list(range(2, followers + 1))
+    return sp.csr_matrix((np.r_[pin, np.ones(2 * (followers - 1))], (rows, cols)),
+                         shape=(followers + 1, followers + 1))
+
+
+def test_a_repeated_eigenvalue_of_almost_the_whole_block_is_answered_by_its_count():
+    """Complete graph of 120 followers, all pinned: λ_min has multiplicity 119, and the
+    hump gain peaks there.  The factor route asked a Lanczos window for almost every
+    eigenvalue of the block and raised ParameterError (found by a review); the count
+    alone now places the cluster."""
+    from hinf_tracking.spectral.spectrum import BreveSpectrum
+
+    n = 120
+    adj = sp.lil_matrix((n + 1, n + 1))
+    adj[1:, 1:] = 1.0
+    adj.setdiag(0)
+    adj[1:, 0] = 1.0
+    adj = adj.tocsr()
+    prob, _ = hump_problem(adj)
+    ev = np.linalg.eigvalsh(prob.D_breve.toarray())
+    F = 0.48 * hump_problem(adj, lam_min=ev[0])[1]
+    unique, _ = unique_eigenvalues(ev)
+    ref = float(np.max(ht.ModeFamily(prob, F).curve(unique)[0]))
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=64,
+                         progress=False)
+    assert spec.route == "factor"
+    rep = network_norm(ht.ModeFamily(prob, F), spec, progress=False)
+    assert rep.exact and abs(rep.lower - ref) <= 1e-9 * ref
+
+
+@pytest.mark.slow
+def test_a_star_whose_leaves_share_one_eigenvalue_on_the_default_route():
+    """3,500 followers, hub pinned 0.05: 3,498 leaves share λ, more than a window may
+    hold; the default call raised ParameterError, the dense route says inf."""
+    prob = ht.TrackingProblem(ht.PAPER_LEADER_A, 1, [[0.5]], [[1.5]], _star(3500, 0.05),
+                              [[1.0]], 0.15 * np.eye(3), h=0.2)
+    rep = network_norm(ht.ModeFamily(prob, ht.PAPER_PRINTED["F"]), progress=False)
+    assert rep.exact and rep.lower == np.inf

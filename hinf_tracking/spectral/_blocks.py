@@ -40,6 +40,9 @@ NUDGES = 8
 #: this share of its width (doubling each time, at most WIDEN_TRIES times)
 WIDEN_SHARE = 1e-3
 WIDEN_TRIES = 3
+#: a window this narrow (relative) that holds more eigenvalues than a Lanczos
+#: window may find, or almost the whole block, is answered from its count alone
+CLUSTER_WIDTH = 1e-10
 
 
 class DenseBlocks:
@@ -358,6 +361,14 @@ class SparseBlock:
         how = "inertia count; shift-invert Lanczos + subspace iteration; Kahan bound"
         if count <= 0:
             return (np.empty(0), np.empty(0), 0, True, how), None
+        if b - a <= CLUSTER_WIDTH * max(1.0, abs(a)) and (count > max_count or count >= n - 2):
+            # a cluster (a repeated eigenvalue) in a window narrower than any
+            # Ritz error: the count alone places every one of its eigenvalues
+            # within the half-width (plus the count margin) of the centre
+            mid = 0.5 * (a + b)
+            err = 0.5 * (b - a) + margin
+            return (np.full(count, mid), np.full(count, err), count, True,
+                    "inertia count of a cluster narrower than CLUSTER_WIDTH"), None
         if count > max_count:
             raise ParameterError(
                 f"eigenvalues_in(a={a!r}, b={b!r}): the window holds {count} "
