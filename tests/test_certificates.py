@@ -209,3 +209,22 @@ def test_gamma_search_never_returns_a_tampered_gamma(prob, monkeypatch):
     F, _, norms = certificates.certify_theorem2(prob, d.P, d.V, d.eps, d.gamma)
     np.testing.assert_allclose(F, d.F, rtol=1e-12)
     assert np.max(norms) <= d.gamma
+
+
+def test_mode_norms_above_gamma_are_tolerated_only_where_an_lmi_covers_the_mode():
+    """The exact norm's tolerance GAMMA_RTOL is granted to modes an LMI covers; a mode
+    outside the λ's of the LMIs rests on its exact norm alone (a review found an LMI
+    at one benign λ accepted at a γ 5e-10 below the network norm)."""
+    from hinf_tracking.synthesis.certificates import mode_certificate
+
+    prob = ht.paper_example()
+    F = ht.PAPER_PRINTED["F"]
+    norms, _ = ht.ModeFamily(prob, F).norms()
+    lam = np.asarray(prob.eigenvalues)
+    worst = float(lam[int(np.argmax(norms))])
+    gamma = float(np.max(norms)) * (1 - 5e-10)
+    mode_certificate(prob, F, gamma)                                  # every mode covered
+    mode_certificate(prob, F, gamma, covered=(worst, worst))
+    others = [x for x in lam if abs(x - worst) > 1e-6]
+    with pytest.raises(ht.CertificateError, match="outside the λ's the LMIs cover"):
+        mode_certificate(prob, F, gamma, covered=(min(others), min(others)))

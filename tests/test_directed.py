@@ -191,6 +191,15 @@ def test_disk_design_is_certified_and_the_certificate_is_rejected_when_perturbed
                              cert.disk.cond, "wrong", "test", cert.disk.half_plane)
     with pytest.raises(CertificateError):
         certify_disk(prob, cert.F, bigger, cert.P, cert.T, cert.S)
+    # a disk that claims more than D̆ proves (a review: radius / 5 or cond = 0 was
+    # accepted, with γ 0.31 against the norm 0.89 of a 10-car platoon)
+    for radius, cond in ((cert.disk.radius / 5, cert.disk.cond), (cert.disk.radius, 0.0)):
+        fake = type(cert.disk)(cert.disk.center, radius, cert.disk.theta, cond,
+                               cert.disk.label, "test", cert.disk.half_plane)
+        with pytest.raises(CertificateError, match="not proven for this problem"):
+            certify_disk(prob, cert.F, fake, cert.P, cert.T, cert.S)
+    with pytest.raises(CertificateError, match="finite"):
+        certify_disk(prob, cert.F, cert.disk, np.full_like(cert.P, np.nan), cert.T, cert.S)
 
 
 def test_disk_certificate_bounds_the_exact_norm_on_the_canonical_digraphs(directed_problem):

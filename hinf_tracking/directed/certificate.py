@@ -16,7 +16,7 @@ import numpy as np
 from .._validation import as_positive_float
 from ..core.problem import as_gain, as_problem
 from ..exceptions import CertificateError
-from .disk import SpectralDisk, candidate_disks, uses_half_plane
+from .disk import SpectralDisk, candidate_disks, spectral_disk, uses_half_plane
 
 __all__ = ["DiskCertificate", "certify_disk", "disk_certificate", "local_q",
            "local_variables", "solve_local", "SDP_TIME_LIMIT", "SDP_OPTIONS", "P_MAX_LADDER",
@@ -82,6 +82,25 @@ def _local_blocks(problem, F, disk, P, T, S):
     return 0.5 * (L11 + L11.T), L12, 0.5 * (L22 + L22.T)
 
 
+def _check_disk(problem, disk):
+    """Refuse a disk that the problem does not prove: its radius, θ_max/θ_min and
+    half-plane are recomputed from D̆ and the disk's own Θ and centre (a review
+    found a disk with its radius shrunk 5x accepted as a certificate)."""
+    if not isinstance(disk, SpectralDisk):
+        raise CertificateError(f"disk must be a SpectralDisk, got {type(disk).__name__}",
+                               status="certificate failed")
+    proven = spectral_disk(problem, theta=disk.theta, center=disk.center, label=disk.label)
+    tight = 1.0 + 1e-12
+    claims = [("radius", disk.radius, proven.radius), ("cond", disk.cond, proven.cond)]
+    if uses_half_plane(disk):
+        claims.append(("half-plane", disk.half_plane, proven.half_plane))
+    for name, given, bound in claims:
+        if not (np.isfinite(given) and given * tight >= bound):
+            raise CertificateError(
+                f"the disk's {name} {given!r} is not proven for this problem: D̆ and the "
+                f"disk's Θ give {bound!r}", status="certificate failed")
+
+
 def certify_disk(problem, F, disk, P, T, S=None):
     """Re-check a disk certificate in numpy and return its smallest proven γ.
 
@@ -112,10 +131,14 @@ def certify_disk(problem, F, disk, P, T, S=None):
     """
     problem = as_problem(problem)
     F = as_gain(F, problem)
+    _check_disk(problem, disk)
     P = 0.5 * (np.asarray(P, float) + np.asarray(P, float).T)
     T = 0.5 * (np.asarray(T, float) + np.asarray(T, float).T)
     S = np.zeros_like(T) if (S is None or not uses_half_plane(disk)) else \
         0.5 * (np.asarray(S, float) + np.asarray(S, float).T)
+    if not (np.all(np.isfinite(P)) and np.all(np.isfinite(T)) and np.all(np.isfinite(S))):
+        raise CertificateError("the disk certificate's P, T and S must be finite",
+                               status="certificate failed")
     scale = max(1.0, float(np.linalg.norm(P, 2)))
     if np.linalg.eigvalsh(P)[0] <= 0 or np.linalg.eigvalsh(T)[0] <= 0 or \
             np.linalg.eigvalsh(S)[0] < 0:

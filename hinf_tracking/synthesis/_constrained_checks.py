@@ -107,7 +107,9 @@ def certify_theorem2_constrained(problem, P, V, eps, gamma, *, radius=None, eps_
             f"Theorem 2's disk LMI (radius={radius:.6g})", scale, negative=[
                 lmi.theorem2_radius_lmi(lmi.NUMPY, problem, P, V, float(eps_r), radius, lam0)]))
     F = np.linalg.solve(P, V)
-    norms = mode_certificate(problem, F, gamma)
+    # Theorem 2 with λ0 covers |λ| <= λ0 (every mode without a range)
+    covered = None if lam0 is None else (-lam0, lam0)
+    norms = mode_certificate(problem, F, gamma, covered=covered)
     info = _direct_checks(problem, F, gamma, radius, lambda_range)
     return F, worst / scale, norms, info
 

@@ -18,6 +18,9 @@ from ..exceptions import CertificateError, DimensionError, InputTypeError
 from ..analysis.family import ModeFamily
 from .solvers import CHECK_MARGIN
 
+#: relative tolerance of "λ lies in the range the LMIs cover" (:func:`mode_certificate`)
+COVER_TOL = 1e-12
+
 __all__ = ["mode_certificate", "certify_theorem2", "certify_spectrum", "HINT"]
 
 #: what to try when no certified solution is found
@@ -52,8 +55,13 @@ def lmi_slack(what, scale, *, negative=(), positive=(), definite=(), gamma=None,
     return max(top, -low) / scale
 
 
-def mode_certificate(problem, F, gamma):
+def mode_certificate(problem, F, gamma, covered=None):
     """The exact mode norms of F, or CertificateError if one is unstable or above γ.
+
+    A mode norm may exceed γ by the relative ``GAMMA_RTOL`` (the exact norm's
+    own tolerance) only for the modes an LMI covers: those whose λ lies in
+    ``covered = (lo, hi)`` (None: every mode).  For the others the exact norm
+    is the only proof, and it must not exceed γ.
 
     Examples
     --------
@@ -77,10 +85,17 @@ def mode_certificate(problem, F, gamma):
     if not np.all(np.isfinite(norms)):
         raise CertificateError("a decoupled mode is not Schur stable with this F",
                                status="mode check failed", hint=HINT)
-    if np.max(norms) > gamma * (1 + GAMMA_RTOL):
+    lam = np.real(np.asarray(problem.eigenvalues))
+    inside = np.ones(lam.shape, bool) if covered is None else (
+        (lam >= covered[0] - COVER_TOL * max(1.0, abs(covered[0])))
+        & (lam <= covered[1] + COVER_TOL * max(1.0, abs(covered[1]))))
+    limit = gamma * np.where(inside, 1 + GAMMA_RTOL, 1.0)
+    if np.any(norms > limit):
+        k = int(np.argmax(norms - limit))
+        where = "" if inside[k] else " (a mode outside the λ's the LMIs cover)"
         raise CertificateError(
-            f"the largest mode norm {np.max(norms):.6g} exceeds the certified "
-            f"gamma {gamma:.6g}", status="mode check failed", hint=HINT)
+            f"the mode norm {norms[k]:.10g} at λ = {lam[k]:.6g} exceeds the certified "
+            f"gamma {gamma:.10g}{where}", status="mode check failed", hint=HINT)
     return norms
 
 
@@ -158,7 +173,8 @@ def certify_spectrum(problem, G, W, P_list, lams, gamma):
     except np.linalg.LinAlgError:
         raise CertificateError("the spectrum solution's G is singular, so F = G⁻¹W does "
                                "not exist", status="certificate failed", hint=HINT) from None
-    norms = mode_certificate(problem, F, gamma)
+    # the LMI is affine in λ: it holds on the hull of `lams`, and only there
+    norms = mode_certificate(problem, F, gamma, covered=(float(lams.min()), float(lams.max())))
     return F, slack, norms
 
 
