@@ -98,8 +98,12 @@ def test_network_bound_falls_back_with_many_entries():
     prob = ht.TrackingProblem(0.9 * np.eye(7), 1, [[0.5]], [[1.0]], ADJ3, [[1.0]],
                               np.eye(7), h=0.5)
     nb = network_lower_bound(prob)
-    assert nb.method == "single-mode" and nb.lower == nb.gamma_single
+    # no branch and bound with 7 entries: the larger of γ_single and the Markov bound
+    assert nb.method in ("single-mode", "two-mode Markov")
+    assert nb.lower == max(nb.gamma_single, nb.details["markov"])
     assert "max_entries" in nb.details["reason"]
+    rng = np.random.default_rng(0)
+    assert all(nb.lower <= J(prob, rng.normal(size=7) * 0.3) for _ in range(10))
 
 
 def test_bad_arguments():
@@ -200,8 +204,8 @@ def test_a_box_around_the_seed_gives_no_global_network_bound():
     prob = _unobservable_problem()
     outside = np.array([[2.3984462396956685], [0.02367268308743233], [4.6490174884064865]])
     nb = network_lower_bound(prob, time_limit=5)
-    assert nb.details["box_kind"] != "stabilising" and nb.method == "single-mode"
-    assert nb.lower == nb.gamma_single <= J(prob, outside)
+    assert nb.details["box_kind"] != "stabilising" and nb.method != "two-mode branch and bound"
+    assert nb.lower == max(nb.gamma_single, nb.details["markov"]) <= J(prob, outside)
     assert "box" in nb.details["reason"]
     opt = global_optimum(prob, F0=[[0.0], [0.0], [1.0]], time_limit=5)
     assert opt.details["box_kind"] == "around the seed" and "search box" in opt.summary()

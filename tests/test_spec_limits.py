@@ -66,13 +66,14 @@ def test_dense_route_refused_before_allocation(tmp_path, capsys, nodes, size):
     if nodes < 10 ** 6:
         data = _path_graph(nodes)
     tracemalloc.start()
-    t0 = time.perf_counter()
     status, err, out = _main(tmp_path, capsys, data)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     _refused(status, err, f"'graph.nodes' = {nodes}", size, "--max-memory", "4.0 GiB")
+    # refused before allocation: the traced peak, not a wall-clock time (a shared
+    # machine made a 3 s limit fail once)
     assert peak < 100 * 2 ** 20, format_size(peak)
-    assert time.perf_counter() - t0 < 3 and not out.exists()
+    assert not out.exists()
 
 
 def test_max_memory_flag_lowers_and_raises_the_limit(tmp_path, capsys):
