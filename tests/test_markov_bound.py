@@ -122,3 +122,31 @@ def test_a_perturbed_dual_point_still_gives_a_valid_bound():
     lows = [mk._certify(Z, T0, G, beta, np.array([s.min(), s.max()]))[0] for Z in bad]
     assert max(lows) <= best + 1e-9
     assert max(lows) <= J(prob, _filter_gain(prob))
+
+
+def test_markov_bound_with_a_nearly_rank_deficient_measurement():
+    """E = diag(1, τ) with τ tiny: a numerical rank of β dropped the second channel, and
+    a gain F = diag(q, q/τ) beat the bound (found by a review); only exactly zero
+    columns of β are dropped now."""
+    adj = np.array([[0, 0, 0], [1.0, 0, 0.05], [1.0, 0.05, 0]])
+    for tiny in (1e-30, 1e-250):
+        prob = ht.TrackingProblem(0.9 * np.eye(2), 2, 0.5 * np.eye(2), np.eye(2), adj,
+                                  np.diag([1.0, tiny]), np.eye(2), h=0.5)
+        s = _extremes(prob)
+        lower, _ = mk.markov_network_bound(prob, s)
+        q = 0.9 * 2 / (s[0] + s[1])
+        assert lower <= J(prob, np.diag([q, q / tiny])) * (1 + 1e-9)
+
+
+def test_markov_data_is_exact():
+    """C B̂ω = 0 exactly, though floating point gives 1 (found by a review): the
+    Markov parameters are formed in rationals, so the bound claims nothing there."""
+    K = 2.0 ** 30
+    C, Bw = np.array([[K + 1, K, 1.0]]), np.array([[K - 1], [-K], [1.0]])
+    assert (C @ Bw).item() != 0                      # the float product is wrong
+    adj = np.array([[0, 0, 0], [1.0, 0, 0.05], [1.0, 0.05, 0]])
+    prob = ht.TrackingProblem(np.zeros((3, 3)), 3, 0.5 * np.eye(3), Bw, adj, [[0, 0, 1.0]],
+                              C, h=0.5)
+    d, blocks, G, beta = mk.markov_data(prob)
+    assert d == 0 and blocks[0].item() == 0.0
+    assert mk.markov_network_bound(prob, _extremes(prob))[0] == 0.0

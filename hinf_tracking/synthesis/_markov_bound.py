@@ -21,10 +21,13 @@ The certificate is a point of the dual SDP: ``Z_i ⪰ 0`` with
 ``max_i σ_max(T_i(X)) >= Σ_i ⟨Z_i, dil(T_i(X))⟩ = Σ_i 2⟨Z_i^{12}, T^0⟩``.  It
 is solved with PICOS and re-checked in numpy: each Z_i is rebuilt as
 ``Σ_k c_k q_k q_kᵀ`` with ``c_k >= 0`` (exactly positive semidefinite), and
-the residual of the equality, ``ε = ‖N P_β‖_F`` (``P_β`` the projector on
-β's row space), costs ``2 ε R`` where R bounds ``‖Xβ‖_F`` at any X that could
-beat the bound (beyond R the corner block alone is larger).
+the residual of the equality, ``ε = ‖N_β‖_F`` (``N_β`` the columns of N where β
+is not exactly zero), costs ``2 ε R`` where R bounds ``‖Xβ‖_F`` at any X that
+could beat the bound (beyond R the corner block alone is larger).  The Markov
+parameters are exact rationals rounded once, so d needs no tolerance.
 """
+
+from fractions import Fraction
 
 import numpy as np
 
@@ -37,19 +40,36 @@ MAX_ORDER = 200
 
 
 def markov_data(problem):
-    """``(d, T0 blocks, G, β)`` or None when ``C̃ Â^j B̂ω = 0`` for every j."""
-    A = np.asarray(problem.leader_A, float)
-    B, C = np.asarray(problem.B_hat_w, float), np.asarray(problem.C, float)
-    Ct = np.asarray(problem.C_tilde, float)
-    power = B.copy()
+    """``(d, T0 blocks, G, β)`` or None when ``C̃ Â^j B̂ω = 0`` for every j.
+
+    Exact: the products run in rational arithmetic on the float entries
+    (``fractions.Fraction``; B̂ω has few columns, so each step is a
+    matrix-vector product), so d is decided without a tolerance and each
+    entry is rounded once (relative eps, charged in :func:`_certify`).
+    """
+    A = [[Fraction(float(x)) for x in row] for row in np.asarray(problem.leader_A, float)]
+    C = [[Fraction(float(x)) for x in row] for row in np.asarray(problem.C, float)]
+    Ct = [[Fraction(float(x)) for x in row] for row in np.asarray(problem.C_tilde, float)]
+    power = [[Fraction(float(x)) for x in row] for row in np.asarray(problem.B_hat_w, float)]
     blocks = []
-    for d in range(min(A.shape[0], MAX_ORDER)):
-        blocks.append(C @ power)
-        beta = Ct @ power
-        if np.any(beta != 0.0):
-            return d, blocks, C @ (A @ power), beta
-        power = A @ power
+    for d in range(min(len(A), MAX_ORDER)):
+        blocks.append(_rounded(_mul(C, power)))
+        beta = _mul(Ct, power)
+        if any(x != 0 for row in beta for x in row):
+            return d, blocks, _rounded(_mul(C, _mul(A, power))), _rounded(beta)
+        power = _mul(A, power)
     return None
+
+
+def _mul(X, Y):
+    """Exact product of two matrices of Fractions (lists of rows)."""
+    cols = list(zip(*Y))
+    return [[sum((a * b for a, b in zip(row, col) if a and b), Fraction(0)) for col in cols]
+            for row in X]
+
+
+def _rounded(X):
+    return np.array([[float(x) for x in row] for row in X])
 
 
 def toeplitz(blocks):
@@ -155,18 +175,17 @@ def _certify(Zs, T0, G, beta, s_pair):
         obj += 2.0 * float(np.sum(c * np.einsum("ik,ij,jk->k", Q1, T0, Q2)))
         N += s * (Q1[(K - 1) * p:K * p] * c) @ Q2[:m].T
     obj, N = obj / trace, N / trace
-    rank = max(1, int(np.linalg.matrix_rank(beta)))
-    if rank == m:                                          # Xβ ranges over every matrix
-        resid = float(np.linalg.norm(N))
-    else:                                                  # only β's row space counts
-        sv = np.linalg.svd(beta, compute_uv=False)
-        proj = np.linalg.pinv(beta) @ beta                 # its rounding: eps cond(β)
-        resid = float(np.linalg.norm(N @ proj)
-                      + np.linalg.norm(N) * 1e3 * m * EPS * sv[0] / sv[rank - 1])
+    # |⟨Xβ, N⟩| <= ‖Xβ‖_F ‖N_β‖_F, with N_β the columns of N where β is not
+    # exactly zero (Xβ vanishes in the others); no numerical rank is used
+    live = np.any(beta != 0.0, axis=0)
+    resid = float(np.linalg.norm(N[:, live]))
     gnorm = float(np.linalg.norm(G, 2))
-    R = np.sqrt(rank) * (abs(obj) + gnorm) / s_pair[1]
+    width = max(1, min(p, int(np.sum(live))))              # rank(Xβ) <= width
+    R = np.sqrt(width) * (abs(obj) + gnorm) / s_pair[1]
     size = sum(float(np.sum(c)) for c, _ in factors) / trace
-    rounding = 64 * (rows + T0.shape[1]) * EPS * size * float(np.linalg.norm(T0)) * 2
+    # the evaluation's rounding, and T0's (each entry rounded once from exact)
+    rounding = 64 * (rows + T0.shape[1]) * EPS * size * float(np.linalg.norm(T0)) * 2 \
+        + 2.0 * EPS * size * float(np.linalg.norm(T0))
     lower = obj - 2.0 * resid * R - rounding
     info = {"dual_objective": obj, "residual": resid, "residual_cost": 2.0 * resid * R,
             "rounding": rounding}
