@@ -409,3 +409,24 @@ def test_a_star_whose_leaves_share_one_eigenvalue_on_the_default_route():
                               [[1.0]], 0.15 * np.eye(3), h=0.2)
     rep = network_norm(ht.ModeFamily(prob, ht.PAPER_PRINTED["F"]), progress=False)
     assert rep.exact and rep.lower == np.inf
+
+
+def test_a_barely_pinned_star_is_not_given_a_wrong_exact_value():
+    """3,000 followers, hub pinned 0.2: 1 - λ_max = 2.2e-8 and LAPACK's λ_max is 69 eps
+    off, so every eigenvalue taken as exact gave an "exact" norm 3.7e-7 low (found by
+    a review).  The dense route hands such problems to the factorisation route; its
+    answer holds g at the true λ_max (closed form: the star's symmetric 2x2 block)."""
+    import mpmath as mp
+
+    n, pin = 3000, 0.2
+    prob = ht.TrackingProblem(ht.PAPER_LEADER_A, 1, [[0.5]], [[1.5]], _star(n, pin),
+                              [[1.0]], 0.15 * np.eye(3), h=0.2)
+    with mp.workdps(50):
+        k = mp.sqrt(n - 1)
+        block = mp.matrix([[n - 1 + mp.mpf(pin), -k], [-k, 1]])    # L + G on (hub, mean leaf)
+        mu = min(mp.eig(block, left=False, right=False), key=lambda x: mp.re(x))
+        lam_true = float(1 - mp.re(mu) / mp.mpf(prob.kappa))
+    g_true = float(ht.ModeFamily(prob, ht.PAPER_PRINTED["F"]).curve([lam_true])[0][0])
+    rep = network_norm(ht.ModeFamily(prob, ht.PAPER_PRINTED["F"]), progress=False)
+    assert rep.route == "factor"
+    assert rep.lower <= g_true * (1 + 1e-12) and g_true <= rep.upper * (1 + 1e-12)

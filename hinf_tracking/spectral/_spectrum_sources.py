@@ -13,6 +13,11 @@ from .._constants import EPS as _EPS
 
 __all__ = []  # private module
 
+#: the dense route hands over to the factorisation route when LAPACK's error bound
+#: ``N eps ‖D̆‖∞`` on the eigenvalues exceeds this share of ``1 - λ_max`` (g moves
+#: by up to about that share of ``g`` over the error)
+KNOWN_ERROR_SHARE = 1e-8
+
 
 class _KnownSpectrum:
     """Every eigenvalue is known (dense route)."""
@@ -152,7 +157,24 @@ def _quadratic_errors(values, errors, a, b):
 def spectrum_source(problem, spectrum):
     """The spectrum the network norm walks through: `spectrum` (a
     :class:`~hinf_tracking.spectral.spectrum.BreveSpectrum`) behind the oracle
-    interface, or every eigenvalue of the problem when it is None."""
+    interface, or every eigenvalue of the problem when it is None — unless
+    their error bound is more than :data:`KNOWN_ERROR_SHARE` of ``1 - λ_max``
+    (a review found an "exact" value 3.7e-7 low on a star with
+    ``1 - λ_max = 2.2e-8``): then the factorisation route's spectrum."""
     if spectrum is not None:
         return _OracleSpectrum(spectrum)
-    return _KnownSpectrum(problem.eigenvalues)
+    ev = np.real(np.asarray(problem.eigenvalues))
+    D = problem.D_breve
+    if ev.size and D.shape[0] * _EPS * float(abs(D).sum(axis=1).max()) \
+            > KNOWN_ERROR_SHARE * (1.0 - float(ev[-1])):
+        # LAPACK's λ_max is not accurate enough relative to 1 - λ_max (a barely
+        # pinned graph, where g is steep): the factorisation route computes the
+        # gap to high relative accuracy (shift-invert on κ(I - D̆))
+        import scipy.sparse as sp
+
+        from .spectrum import BreveSpectrum
+
+        return _OracleSpectrum(BreveSpectrum(
+            D if sp.issparse(D) else sp.csr_matrix(D), problem.kappa, problem.components,
+            route="factor", progress=False))
+    return _KnownSpectrum(ev)
