@@ -21,6 +21,7 @@ from math import comb
 import numpy as np
 
 from .._constants import EPS
+from ._exact import fractions, product, rounded
 
 __all__ = []  # private module
 
@@ -32,9 +33,9 @@ def polynomial_data(data):
     ``jury`` is :func:`jury_data`, ``schur`` is :func:`schur_cohn_data` (None for n = 1).
     """
     exact = charpoly_data(data)
-    rounded = (_rounded(exact[0]), _rounded(exact[1]))
+    floats = (rounded(exact[0]), rounded(exact[1]))
     schur = schur_cohn_data(exact, data.s) if data.n >= 2 else None
-    return exact, rounded, jury_data(exact, data.s), schur
+    return exact, floats, jury_data(exact, data.s), schur
 
 
 def faddeev_leverrier(A):
@@ -47,12 +48,11 @@ def faddeev_leverrier(A):
     operations: meant for the small orders of the branch and bound.
     """
     n = A.shape[0]
-    Af = [[Fraction(float(x)) for x in row] for row in A]
+    Af = fractions(A)
     eye = [[Fraction(int(i == j)) for j in range(n)] for i in range(n)]
     N, c = [eye], [Fraction(1)]
     for k in range(1, n + 1):
-        AN = [[sum(Af[i][t] * N[-1][t][j] for t in range(n)) for j in range(n)]
-              for i in range(n)]
+        AN = product(Af, N[-1])
         c.append(-sum(AN[i][i] for i in range(n)) / k)
         if k < n:
             N.append([[AN[i][j] + (c[-1] if i == j else 0) for j in range(n)]
@@ -64,30 +64,19 @@ def charpoly_data(data):
     """``(coef, Q)``: ``det(zI - Â + s F C̃) = Σ_k (coef + s [0, Q F])_k z^{n-k}`` (m_y = 1).
 
     Both are exact rationals (lists of Fractions; ``Q[k-1][j]`` the
-    coefficient of ``z^{n-k}`` per unit ``s F_j``); :func:`_rounded` gives floats.
+    coefficient of ``z^{n-k}`` per unit ``s F_j``); :func:`._exact.rounded` gives floats.
     """
     coef, N = faddeev_leverrier(data.A)
-    ct = [Fraction(float(x)) for x in data.Ct[0]]
-    n = data.n
-    Q = [[sum(ct[t] * Nk[t][j] for t in range(n)) for j in range(n)] for Nk in N]
-    return coef, Q
-
-
-def _rounded(rows):
-    """Nested lists of Fractions as a float array (each entry rounded once)."""
-    return np.array([[float(x) for x in row] for row in rows]) if isinstance(rows[0], list) \
-        else np.array([float(x) for x in rows])
+    ct = fractions(data.Ct[:1])
+    return coef, [product(ct, Nk)[0] for Nk in N]
 
 
 def _exact_combination(weights, vectors):
     """``weights @ vectors`` exactly, rounded once: float weights (r, K), and K
     Fractions or K lists of J Fractions."""
-    W = [[Fraction(float(w)) for w in row] for row in weights]
     if isinstance(vectors[0], list):
-        J = len(vectors[0])
-        return _rounded([[sum(w * vectors[k][j] for k, w in enumerate(row) if w)
-                          for j in range(J)] for row in W])
-    return _rounded([sum(w * v for w, v in zip(row, vectors) if w) for row in W])
+        return rounded(product(fractions(weights), vectors))
+    return rounded(product(fractions(weights), [[v] for v in vectors]))[:, 0]
 
 
 def jury_data(exact, s):
@@ -160,7 +149,7 @@ def schur_cohn_data(exact, s):
     sv = s[:, None, None]
     return (np.repeat(l1[None], s.size, 0), sv * L1[None],
             np.repeat(l2[None], s.size, 0), sv * L2[None],
-            np.full(s.size, float(coef[n])), s[:, None] * _rounded(grad[n])[None])
+            np.full(s.size, float(coef[n])), s[:, None] * rounded(grad[n])[None])
 
 
 def schur_cohn_unstable(data, Fc, delta):

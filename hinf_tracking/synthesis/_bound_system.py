@@ -11,6 +11,7 @@ import scipy.linalg as sla
 
 from .._constants import EPS
 from ..lti.norms import hinfnorm_abcd
+from ._exact import fractions, product, rounded
 
 #: relative distance of an invariant zero from the circle |z| = radius below
 #: which the problem counts as singular (about twice the sqrt(eps) accuracy of
@@ -100,6 +101,40 @@ def zeros_on_circle(zeros, t=1.0):
     return bool(np.any(np.abs(np.abs(zeros) / t - 1.0) <= ZERO_CIRCLE_TOL))
 
 
+def markov_parameters(A, B, Ct, C):
+    """The Markov parameters of ``(A - L Ct, B, C, 0)`` that do not depend on L, exactly.
+
+    While ``Ct A^j B = 0`` the parameters ``C A^j B`` do not depend on L; d is
+    the first j with ``Ct A^j B ≠ 0``.  The products run in rational
+    arithmetic (:mod:`._exact`) and each entry is rounded once, so d is
+    decided without a tolerance and a cancelling product is not mistaken for
+    a nonzero one.
+
+    Parameters
+    ----------
+    A, B, Ct, C : ndarray
+
+    Returns
+    -------
+    blocks : list of ndarray
+        ``C A^j B`` for ``j = 0 .. d`` (for every j < order when there is no d).
+    d : int or None
+    G, beta : ndarray or None
+        ``C A^{d+1} B`` and ``Ct A^d B``: the next parameter is
+        ``G - (C L) beta`` (None when there is no d).
+    """
+    Af, Cf, Ctf = fractions(A), fractions(C), fractions(Ct)
+    power = fractions(B)
+    blocks = []
+    for d in range(A.shape[0]):
+        blocks.append(rounded(product(Cf, power)))
+        beta = product(Ctf, power)
+        if any(x != 0 for row in beta for x in row):
+            return blocks, d, rounded(product(Cf, product(Af, power))), rounded(beta)
+        power = product(Af, power)
+    return blocks, None, None, None
+
+
 def markov_bound(A, B, Ct, C):
     """The Markov bound of ``(A - L Ct, B, C, 0)`` (see :func:`.bounds.markov_lower_bound`).
 
@@ -111,14 +146,9 @@ def markov_bound(A, B, Ct, C):
     -------
     float
         The largest singular value of the stack of the L-independent Markov
-        parameters ``C A^j B``.
+        parameters ``C A^j B`` (:func:`markov_parameters`).
     """
-    blocks, AjB = [], B
-    for _ in range(A.shape[0]):
-        blocks.append(C @ AjB)
-        if np.any(Ct @ AjB != 0):
-            break
-        AjB = A @ AjB
+    blocks = markov_parameters(A, B, Ct, C)[0]
     return float(sla.svdvals(np.vstack(blocks))[0]) if blocks else 0.0
 
 

@@ -27,49 +27,21 @@ could beat the bound (beyond R the corner block alone is larger).  The Markov
 parameters are exact rationals rounded once, so d needs no tolerance.
 """
 
-from fractions import Fraction
-
 import numpy as np
 
 from .._constants import EPS
+from ._bound_system import markov_parameters
 
 __all__ = []  # private module
 
-#: the largest power searched for d (C̃ Â^j B̂ω = 0 for every j < order means d = inf)
-MAX_ORDER = 200
-
-
 def markov_data(problem):
-    """``(d, T0 blocks, G, β)`` or None when ``C̃ Â^j B̂ω = 0`` for every j.
-
-    Exact: the products run in rational arithmetic on the float entries
-    (``fractions.Fraction``; B̂ω has few columns, so each step is a
-    matrix-vector product), so d is decided without a tolerance and each
-    entry is rounded once (relative eps, charged in :func:`_certify`).
-    """
-    A = [[Fraction(float(x)) for x in row] for row in np.asarray(problem.leader_A, float)]
-    C = [[Fraction(float(x)) for x in row] for row in np.asarray(problem.C, float)]
-    Ct = [[Fraction(float(x)) for x in row] for row in np.asarray(problem.C_tilde, float)]
-    power = [[Fraction(float(x)) for x in row] for row in np.asarray(problem.B_hat_w, float)]
-    blocks = []
-    for d in range(min(len(A), MAX_ORDER)):
-        blocks.append(_rounded(_mul(C, power)))
-        beta = _mul(Ct, power)
-        if any(x != 0 for row in beta for x in row):
-            return d, blocks, _rounded(_mul(C, _mul(A, power))), _rounded(beta)
-        power = _mul(A, power)
-    return None
-
-
-def _mul(X, Y):
-    """Exact product of two matrices of Fractions (lists of rows)."""
-    cols = list(zip(*Y))
-    return [[sum((a * b for a, b in zip(row, col) if a and b), Fraction(0)) for col in cols]
-            for row in X]
-
-
-def _rounded(X):
-    return np.array([[float(x) for x in row] for row in X])
+    """``(d, T0 blocks, G, β)`` of the problem's modes, or None when
+    ``C̃ Â^j B̂ω = 0`` for every j: :func:`._bound_system.markov_parameters`
+    (exact, so d needs no tolerance and each entry is rounded once, charged in
+    :func:`_certify`)."""
+    blocks, d, G, beta = markov_parameters(problem.leader_A, problem.B_hat_w,
+                                           problem.C_tilde, problem.C)
+    return None if d is None else (d, blocks, G, beta)
 
 
 def toeplitz(blocks):
