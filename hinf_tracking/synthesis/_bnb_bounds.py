@@ -15,6 +15,8 @@ The characteristic polynomial's proofs (Jury, Schur–Cohn, the stabilising
 box) are in :mod:`._bnb_polynomial`; :class:`ModeData` keeps their data.
 """
 
+import functools
+
 import numpy as np
 
 from .._constants import EPS
@@ -126,10 +128,9 @@ def _centre_pieces(data, mats, thetas):
         X = np.linalg.inv(M)
     except np.linalg.LinAlgError:
         X = np.linalg.pinv(M)
-    fro = _frobenius
-    sizes = fro(data.A) + fro(data.A[None] - mats)[:, None] + 1.0
-    e_M = ROUNDING * n * EPS * (fro(M) + sizes)
-    eta = e_M * fro(X)
+    sizes = _frobenius(data.A) + _frobenius(data.A[None] - mats)[:, None] + 1.0
+    e_M = ROUNDING * n * EPS * (_frobenius(M) + sizes)
+    eta = e_M * _frobenius(X)
     CX, CtX = data.C @ X, data.Ct @ X
     XB = X @ data.B
     U, S, Vh = np.linalg.svd(data.C @ XB)
@@ -138,8 +139,8 @@ def _centre_pieces(data, mats, thetas):
     h = np.einsum("mn,kqnw,kqw->kqm", data.Ct, XB, v)
     ok = (eta < MAX_ETA) & np.isfinite(top) & np.isfinite(eta)
     safe_eta = np.where(ok, eta, 0.0)
-    err_top = (e_M * fro(CX) * fro(XB) / (1.0 - safe_eta)
-               + ROUNDING * n * EPS * fro(data.C) * fro(X) * fro(data.B))
+    err_top = (e_M * _frobenius(CX) * _frobenius(XB) / (1.0 - safe_eta)
+               + ROUNDING * n * EPS * _frobenius(data.C) * _frobenius(X) * _frobenius(data.B))
     return {"n": n, "s": data.s[:, None], "top": np.where(ok, top, 0.0),
             "err_top": np.where(ok, err_top, np.inf), "rel": 4.0 * safe_eta / (1.0 - safe_eta),
             "ok": ok, "R": np.abs(np.real(g[..., :, None] * h[..., None, :])),
@@ -190,11 +191,7 @@ def _vertex_bound(p, delta):
     the circle (``|p|`` small there), where the Woodbury bound gives nothing.
     """
     d = delta[:, 0]
-    signs = _VERTEX_SIGNS.get(d.size)
-    if signs is None:
-        signs = np.array(np.meshgrid(*[[-1.0, 1.0]] * d.size, indexing="ij")).reshape(d.size, -1)
-        _VERTEX_SIGNS[d.size] = signs
-    steps = d[:, None] * signs                                       # (n, 2^n)
+    steps = d[:, None] * _vertex_signs(d.size)                       # (n, 2^n)
     s, top = p["s"], p["top"]
     r = p["r"]
     nu_lin = top[..., None] * r - p["hc"][..., :1] * p["gc"]          # (k, q, n)
@@ -211,8 +208,12 @@ def _vertex_bound(p, delta):
     return np.where(p["ok"] & np.isfinite(low), np.maximum(low, 0.0), 0.0)
 
 
-#: vertex sign patterns of :func:`_vertex_bound`, per number of entries
-_VERTEX_SIGNS = {}
+@functools.lru_cache(maxsize=None)
+def _vertex_signs(k):
+    """The ``2^k`` sign patterns of a box's vertices, shape (k, 2^k) (read-only)."""
+    signs = np.array(np.meshgrid(*[[-1.0, 1.0]] * k, indexing="ij")).reshape(k, -1)
+    signs.flags.writeable = False
+    return signs
 
 
 # -- zero exclusion on circles -----------------------------------------------------------

@@ -10,7 +10,7 @@ method and its references are the docstring of :mod:`.bounds`.
 import numpy as np
 import scipy.linalg as sla
 
-from .._constants import GAMMA_RTOL
+from .._constants import EPS, GAMMA_RTOL
 from ..exceptions import InfeasibleError
 from ..lti.riccati import kalman_gain
 from ..lti.norms import hinfnorm_abcd
@@ -96,7 +96,7 @@ def _circle_clear(H, J):
     """
     k = H.shape[0]
     nj = float(np.linalg.norm(J, 2))
-    margin = 32 * k * np.finfo(float).eps * (float(np.linalg.norm(H, 2)) + nj)
+    margin = 32 * k * EPS * (float(np.linalg.norm(H, 2)) + nj)
     half = np.pi / 128
     arcs = list(np.linspace(half, np.pi - half, 64))
     spent = 0
@@ -157,7 +157,7 @@ def _probe(A, B, Ct, C, gamma, regular, verify=True, robust=False):
         rmin = float(np.linalg.eigvalsh(Ru)[0])
         checks.append(("C̃X̃C̃ᵀ ≻ 0", rmin / max(1.0, float(np.linalg.norm(Ru, 2)))))
     if robust:      # a failed condition proves only beyond the rounding of X
-        bad = max(bad, 1e3 * X.shape[0] * np.finfo(float).eps * cond_u1)
+        bad = max(bad, 1e3 * X.shape[0] * EPS * cond_u1)
     for name, val in checks:
         if val <= ok:
             sure = val < -bad

@@ -62,8 +62,8 @@ def markov_network_bound(problem, s_values, solver="cvxopt"):
     (one scaling, no gain-dependent Markov parameter) or the solve fails.
     """
     s_pair = np.array([np.min(s_values), np.max(s_values)], float)
-    data = markov_data(problem)
-    if data is None or not s_pair[1] > s_pair[0] > 0:
+    data = markov_data(problem) if s_pair[1] > s_pair[0] > 0 else None
+    if data is None:
         return 0.0, {"reason": "no gain-dependent Markov parameter or a single scaling"}
     d, blocks, G, beta = data
     T0 = toeplitz(blocks + [G])

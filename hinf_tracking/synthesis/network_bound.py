@@ -182,7 +182,7 @@ def network_lower_bound(problem, *, rtol=0.01, time_limit=60.0, box=None, F0=Non
                "box": (readonly(box[0]), readonly(box[1])), "markov": markov,
                "markov_info": markov_info}
     # the two-mode lower end holds for every gain only when the box holds every
-    # stabilising gain; otherwise it is the box's, and the bound is γ_single's
+    # stabilising gain; otherwise it is the box's, and the bound is the floor's
     every_gain = box_kind == "stabilising"
     if not every_gain:
         details["reason"] = (f"the search box ({box_kind}) need not hold every stabilising "
