@@ -8,8 +8,10 @@ quadratic (Kato-Temple) sharpening of the error bounds of complete windows.
 """
 
 import numpy as np
+import scipy.sparse as sp
 
 from .._constants import EPS as _EPS
+from .spectrum import BreveSpectrum
 
 __all__ = []  # private module
 
@@ -170,10 +172,6 @@ def spectrum_source(problem, spectrum):
         # LAPACK's λ_max is not accurate enough relative to 1 - λ_max (a barely
         # pinned graph, where g is steep): the factorisation route computes the
         # gap to high relative accuracy (shift-invert on κ(I - D̆))
-        import scipy.sparse as sp
-
-        from .spectrum import BreveSpectrum
-
         return _OracleSpectrum(BreveSpectrum(
             D if sp.issparse(D) else sp.csr_matrix(D), problem.kappa, problem.components,
             route="factor", progress=False))
