@@ -179,7 +179,7 @@ def render(rows, when, where):
     """The README block of a run."""
     head = (f"**Run of {when}** on `{where}` (`benchmarks/bench_interior.py`).\n\n"
             "| graph | followers | gain | argmax λ interior | route (auto) | auto | "
-            "predicted: dense / sparse | rule by size (before) | before | before / auto | "
+            "predicted per route | rule by size (before) | before | before / auto | "
             "reference | relative error |\n"
             "| --- | ---: | --- | --- | --- | ---: | --- | --- | ---: | ---: | --- | ---: |")
     lines = [head]
@@ -194,10 +194,9 @@ def render(rows, when, where):
         a, o = r["auto"], r.get("old")
         ref = r["ref"] if r["ref"] is not None else float("nan")
         pred = a["predicted"]
-        sparse = [v for k, v in pred.items() if k != "dense"]
-        pred_s = (f"{_fmt_s(pred.get('dense'), 'does not fit')} / "
-                  f"{_fmt_s(sparse[0] if sparse else None, 'inf (no exact answer)')}"
-                  if len(pred) > 1 else "— (one route)")
+        pred_s = (" / ".join(
+            f"{k} {_fmt_s(v, 'does not fit' if k == 'dense' else 'inf (no exact answer)')}"
+            for k, v in pred.items()) if len(pred) > 1 else "— (one route)")
         before = "—" if o is None else (
             f"{o['kind']}" + ("" if o["kind"] == "exact"
                               else f" [{o['lower']:.6g}, {o['upper']:.6g}]"))

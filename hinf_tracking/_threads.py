@@ -17,7 +17,7 @@ Set ``hinf_tracking._threads.SMALL_DENSE_THREADS = None`` to leave BLAS alone.
 import contextlib
 import threading
 
-__all__ = ["small_dense", "single_threaded_blas", "SMALL_DENSE_THREADS",
+__all__ = ["small_dense", "large_dense", "single_threaded_blas", "SMALL_DENSE_THREADS",
            "SMALL_DENSE_MIN_ORDER"]
 
 #: BLAS threads inside :func:`small_dense` blocks (None: no limit)
@@ -68,11 +68,37 @@ def small_dense(order=None):
         return
     ctl = _get_controller()
     _state.depth = 1
+    _state.outside = max([lib["num_threads"] for lib in ctl.select(user_api="blas").info()],
+                         default=None)
     try:
         with ctl.limit(limits=SMALL_DENSE_THREADS, user_api="blas"):
             yield
     finally:
         _state.depth = 0
+
+
+@contextlib.contextmanager
+def large_dense():
+    """Context manager: inside a :func:`small_dense` block, BLAS back to the
+    threads it had outside, for one large dense kernel (a dense LDLᵀ of
+    thousands of rows inside a Lanczos window); the limit returns on exit.
+    Nothing changes outside such a block.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from hinf_tracking._threads import large_dense, small_dense
+    >>> with small_dense(), large_dense():
+    ...     x = np.ones((600, 600)) @ np.ones((600, 600))
+    >>> float(x[0, 0])
+    600.0
+    """
+    outside = getattr(_state, "outside", None)
+    if not getattr(_state, "depth", 0) or outside is None:
+        yield
+        return
+    with _get_controller().limit(limits=outside, user_api="blas"):
+        yield
 
 
 def single_threaded_blas(func):

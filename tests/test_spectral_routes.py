@@ -17,7 +17,7 @@ import scipy.sparse as sp
 import hinf_tracking as ht
 from hinf_tracking.analysis.family import unique_eigenvalues
 from hinf_tracking.core.graphs import erdos_renyi_adjacency, random_geometric_adjacency
-from hinf_tracking.spectral import spectral_norm
+from hinf_tracking.spectral import _routes, spectral_norm
 from hinf_tracking.spectral._routes import RouteCost, RoutePlan, machine_constants
 from hinf_tracking.spectral.spectral_norm import network_norm
 
@@ -127,6 +127,27 @@ def test_small_expander_with_an_interior_peak_takes_the_dense_route():
     assert ev[0] < lam < ev[-1]
     assert res.value == pytest.approx(ref, rel=1e-9)
     assert "dense route" in repr(res) and "matvec: predicted inf" in repr(res)
+    # the kept factorisation was weighed too, and predicted dearer
+    assert costs["factor"].predicted >= costs["dense"].predicted
+    assert math.isnan(costs["factor"].actual)
+
+
+def test_a_factorisable_matvec_block_gives_the_planner_a_factor_route(monkeypatch):
+    # the factor of this expander exceeds flop_budget but fits fill_budget: the
+    # oracle is on the matvec route and keeps the factorisation; with the
+    # dense route made dear, the planner counts with it, and the answer is exact
+    prob, F = hump_problem(erdos_renyi_adjacency(3050, 10.0, 0.01, seed=3))
+    assert prob.spectrum.route == "matvec"
+    assert prob.spectrum.on_factor_route().route == "factor"
+    monkeypatch.setattr(_routes, "_dense_cost", lambda *args: (1e6, "dear, for the test"))
+    res = network_norm(ht.ModeFamily(prob, F))
+    costs = {r.route: r for r in res.routes}
+    assert res.route == "factor" and res.exact
+    assert np.isfinite(costs["factor"].predicted) and costs["factor"].actual > 0
+    assert "factorised all the same" in costs["factor"].note
+    assert "shift-invert Lanczos checked by inertia counts" in res.method
+    _, ref, _ = ht.ModeFamily(prob, F).worst_mode()
+    assert res.value == pytest.approx(ref, rel=1e-9)
 
 
 def test_end_peak_on_an_expander_keeps_the_sparse_route():

@@ -21,6 +21,7 @@ from ..exceptions import DimensionError, InputTypeError, ParameterError
 from ._blocks import DenseBlocks, SparseBlock
 from ._lanczos import factor_rows, inf_norm, m_matrix, rcm_envelope
 from ._ldl import Ldl
+from ._ldl_tail import tail_factor
 
 __all__ = []  # private module
 
@@ -130,19 +131,27 @@ def dense_eigvalsh(arr):
 
 
 def _factor_route(M, bw, env, fill_budget, flop_budget):
-    """``(route, reason, ldl)`` of a block whose factor is worth analysing."""
+    """``(route, reason, ldl, alternative)`` of a block whose factor is worth
+    analysing; `alternative` is the factorisation of a block sent to the
+    matvec route by `flop_budget` alone (the route planner of ``network_norm``
+    may still take it when g peaks inside the spectrum)."""
     ldl = Ldl(M)
     if ldl.nnz is None:     # counts unreadable: the envelope rule
         ok = env <= fill_budget
         fill = (f"RCM envelope {env} {'<=' if ok else '>'} fill_budget="
                 f"{fill_budget} (bounds the fill of LDLᵀ in RCM order)")
+        fits = ok
     else:
-        ok = ldl.nnz <= fill_budget and ldl.flops <= flop_budget
+        fits = ldl.nnz <= fill_budget
+        ok = fits and ldl.flops <= flop_budget
+        ldl = (tail_factor(M, ldl) if fits else None) or ldl
+        tail = (f"; the last {ldl.n - ldl.k} columns of L dense (BLAS-3 LDLᵀ)"
+                if hasattr(ldl, "k") else "")
         fill = (f"AMD-ordered LDLᵀ: {ldl.nnz} entries of L "
-                f"({'<=' if ldl.nnz <= fill_budget else '>'} fill_budget="
+                f"({'<=' if fits else '>'} fill_budget="
                 f"{fill_budget}), {ldl.flops:.3g} flops "
                 f"({'<=' if ldl.flops <= flop_budget else '>'} flop_budget="
-                f"{flop_budget:.3g}) from the symbolic analysis")
+                f"{flop_budget:.3g}) from the symbolic analysis{tail}")
     if ok and ldl.nnz is not None and env + factor_rows(M) <= 2 * ldl.nnz:
         # banded: the RCM order fills little more and keeps every row of
         # L short (a ring's AMD order ends with a dense row, whose
@@ -151,9 +160,10 @@ def _factor_route(M, bw, env, fill_budget, flop_budget):
         fill += f"; RCM order kept (envelope {env})"
     if ok:
         return ("banded" if bw <= BANDED_EIG_MAX_BANDWIDTH else "factor",
-                f"RCM bandwidth {bw}; {fill}", ldl)
+                f"RCM bandwidth {bw}; {fill}", ldl, None)
     return ("matvec", f"RCM bandwidth {bw}; {fill}: a factorisation would fill in; "
-            "matrix-vector products only", None)
+            "matrix-vector products only", None,
+            ldl if fits and ldl.nnz is not None else None)
 
 
 def sparse_block(block, kappa, route, fill_budget, flop_budget, progress):
@@ -176,7 +186,7 @@ def sparse_block(block, kappa, route, fill_budget, flop_budget, progress):
     """
     perm, pm, bw, env = rcm_envelope(block)
     M = m_matrix(pm, kappa)
-    ldl = None
+    ldl = alternative = None
     if route == "matvec":
         r, why = "matvec", "route='matvec' forced"
     elif route == "factor":
@@ -191,8 +201,9 @@ def sparse_block(block, kappa, route, fill_budget, flop_budget, progress):
                f"~{bw * (bw + 1) // 2} > fill_budget={fill_budget} entries of L;"
                " matrix-vector products only")
     else:
-        r, why, ldl = _factor_route(M, bw, env, fill_budget, flop_budget)
-    return SparseBlock(pm, kappa, r, why, bw, env, progress, M=M, ldl=ldl)
+        r, why, ldl, alternative = _factor_route(M, bw, env, fill_budget, flop_budget)
+    return SparseBlock(pm, kappa, r, why, bw, env, progress, M=M, ldl=ldl,
+                       alternative=alternative)
 
 
 def diagonal_blocks(mat, labels, count, kappa, *, dense_max, fill_budget, flop_budget,
@@ -248,3 +259,10 @@ def diagonal_blocks(mat, labels, count, kappa, *, dense_max, fill_budget, flop_b
     if dense_count:
         blocks.insert(0, DenseBlocks(np.concatenate(eigs), np.concatenate(errs), dense_count))
     return blocks
+
+
+def factorised_blocks(blocks):
+    """`blocks` with each matvec block on the factor route with its kept
+    factorisation (``SparseBlock.on_factor_route``); None when one has none."""
+    out = [b.on_factor_route() if b.route == "matvec" else b for b in blocks]
+    return None if any(b is None for b in out) else out

@@ -116,11 +116,15 @@ class SparseBlock:
         Progress bars on the long phases.
     M : sparse matrix, optional
         ``κ (I - D)`` when already formed.
-    ldl : Ldl or None, optional
+    ldl : Ldl, TailLdl or None, optional
         The symbolic LDLᵀ analysis when already done.
+    alternative : Ldl, TailLdl or None, optional
+        On the matvec route: a factorisation within the fill budget that the
+        flop budget turned down (:meth:`on_factor_route` uses it).
     """
 
-    def __init__(self, dmat, kappa, route, reason, bw, env, progress, M=None, ldl=None):
+    def __init__(self, dmat, kappa, route, reason, bw, env, progress, M=None, ldl=None,
+                 alternative=None):
         self.D = dmat.tocsr()
         self.kappa = kappa
         self.size = dmat.shape[0]
@@ -136,14 +140,27 @@ class SparseBlock:
         self.nonneg = bool(np.all(self.D.data >= 0))
         self._extremes = None
         self._ldl = ldl
+        self.alternative = alternative
         self._counts = {}           # shift s of M -> counts and margin at s
         self.max_row = int(np.max(np.diff(self.M.indptr))) if n else 0
 
     def info(self):
         """The :class:`BlockInfo` of this block."""
-        fill = self._ldl.nnz if self._ldl is not None else None
-        flops = self._ldl.flops if self._ldl is not None else None
-        return BlockInfo(self.size, 1, self.route, self.reason, self.bw, self.env, fill, flops)
+        ldl = self._ldl if self._ldl is not None else self.alternative
+        fill = ldl.nnz if ldl is not None else None
+        flops = ldl.flops if ldl is not None else None
+        tail = getattr(ldl, "tail_flops", None)
+        return BlockInfo(self.size, 1, self.route, self.reason, self.bw, self.env, fill, flops,
+                         tail, self.alternative is not None)
+
+    def on_factor_route(self):
+        """This block on the factor route with its :attr:`alternative` (a new
+        block sharing D and M; None without an alternative)."""
+        if self.alternative is None:
+            return None
+        return SparseBlock(self.D, self.kappa, "factor",
+                           self.reason + "; factorised all the same (the route planner)",
+                           self.bw, self.env, self.progress, M=self.M, ldl=self.alternative)
 
     # --- factorisations -------------------------------------------------
     @property
@@ -181,11 +198,11 @@ class SparseBlock:
         ldl = self.ldl
         if not ldl.factor(s):
             return None
-        absL, d, row = ldl.factors()
+        absL, d, rows = ldl.factors()
         # entry (i, j) of L D Lᵀ sums at most min(k_i, k_j) products (k_i: the
         # length of row i of L), so row i of |E| sums to at most
         # Σ_j γ_{k_j+2} (|L||D||Lᵀ|)_ij, and also to γ_{k_i+2} (|L||D||Lᵀ| 1)_i
-        k = np.bincount(absL.indices, minlength=self.size).astype(float) + 2.0
+        k = np.asarray(rows, dtype=float) + 2.0
         gam = higham_gamma(k)
         absD = np.abs(d)
         by_col = absL @ (absD * (absL.T @ gam))

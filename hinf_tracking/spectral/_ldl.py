@@ -2,9 +2,12 @@
 
 ``Ldl`` factorises ``P (M - sI) Pᵀ = L D Lᵀ`` for many shifts s of one
 matrix M of :mod:`hinf_tracking.spectral.spectrum` (one ordering and one symbolic
-analysis, then a numeric factorisation per shift); ``_column_counts`` reads
-the column counts of L from CHOLMOD's symbolic factor, before any numeric
-work; ``_CholmodOptions`` selects the simplicial LDLᵀ for a call.
+analysis, then a numeric factorisation per shift); ``_symbolic_arrays`` reads
+the column counts of L and the ordering from CHOLMOD's symbolic factor, before
+any numeric work; ``_CholmodOptions`` selects the simplicial LDLᵀ for a call.
+``Ldl.factors`` gives what the a-posteriori bound of
+``_blocks.SparseBlock.inertia_mu`` needs; ``_ldl_tail.TailLdl`` has the same
+interface for factors whose entries lie mostly in a dense trailing block.
 """
 
 import ctypes
@@ -40,12 +43,12 @@ class _FactorHeader(ctypes.Structure):
                 ("Perm", ctypes.c_void_p), ("ColCount", ctypes.c_void_p)]
 
 
-def _column_counts(F, n):
-    """Column counts of L (diagonal included) from CHOLMOD's symbolic
-    analysis, read from the factor object; None when the object does not
-    look like a symbolic CHOLMOD factor of order n with 64-bit counts whose
-    column k holds at most n - k entries (then the caller falls back to the
-    envelope rule)."""
+def _symbolic_arrays(F, n):
+    """``(column counts of L, permutation)`` from CHOLMOD's symbolic analysis,
+    read from the factor object; None when the object does not look like a
+    symbolic CHOLMOD factor of order n with 64-bit counts whose column k
+    holds at most n - k entries and a permutation of 0..n-1 (then the caller
+    falls back to the envelope rule)."""
     try:
         api = ctypes.pythonapi
         api.PyCapsule_GetName.restype = ctypes.c_char_p
@@ -56,15 +59,19 @@ def _column_counts(F, n):
         if not name or not name.startswith(b"CHOLMOD FACTOR"):
             return None
         head = _FactorHeader.from_address(api.PyCapsule_GetPointer(F, name))
-        if head.n != n or not head.ColCount:
+        if head.n != n or not head.ColCount or not head.Perm:
             return None
         counts = np.ctypeslib.as_array((ctypes.c_int64 * n).from_address(head.ColCount))
         counts = np.array(counts, dtype=np.int64)
+        perm = np.ctypeslib.as_array((ctypes.c_int64 * n).from_address(head.Perm))
+        perm = np.array(perm, dtype=np.int64)
     except (AttributeError, TypeError, ValueError):       # pragma: no cover
         return None
     if np.any(counts < 1) or np.any(counts > n - np.arange(n)):
         return None
-    return counts
+    if not np.array_equal(np.sort(perm), np.arange(n)):    # pragma: no cover
+        return None
+    return counts, perm
 
 
 class Ldl:
@@ -94,7 +101,10 @@ class Ldl:
                                            p=matrix(np.arange(n, dtype=np.int64)))
             else:
                 self._F = cholmod.symbolic(self._matrix(0.0))
-        counts = _column_counts(self._F, n)
+        arrays = _symbolic_arrays(self._F, n)
+        #: column counts of L and the fill-reducing permutation (None: unreadable)
+        self.counts, self.perm = (None, None) if arrays is None else arrays
+        counts = self.counts
         self.nnz = None if counts is None else int(np.sum(counts))
         self.flops = None if counts is None else float(np.sum(counts.astype(float) ** 2))
         self.shift = None           # the shift of the current numeric factorisation
@@ -126,8 +136,8 @@ class Ldl:
         return np.array(B).reshape(X.shape)
 
     def factors(self):
-        """(|L| as CSC with L's unit diagonal, d, longest row of L) of the
-        current factorisation.
+        """(|L| as CSC with L's unit diagonal, d, the entries of each row of L)
+        of the current factorisation.
 
         cvxopt's ``getfactor`` moves the numeric values out of the factor
         object, so the factorisation must be recomputed before another solve.
@@ -149,5 +159,4 @@ class Ldl:
         d = np.frombuffer(vals, dtype=float)[first].copy()
         data[first] = 1.0
         absL = sp.csc_matrix((data, indices, indptr), shape=(n, n))
-        row = int(np.max(np.bincount(indices, minlength=n)))
-        return absL, d, row
+        return absL, d, np.bincount(indices, minlength=n)

@@ -58,9 +58,10 @@ import scipy.sparse.linalg as spla
 
 from ..app.budget import DEFAULT_MAX_MEMORY, dense_route_bytes, format_size
 from ..core.topology import BANDED_EIG_MAX_BANDWIDTH
+from ._ldl_tail import dense_ldl
 
 __all__ = ["RouteCost", "RoutePlan", "plan_routes", "machine_constants", "eig_seconds",
-           "PILOT_POINTS", "EIG_PROBE", "EIG_EXPONENT",
+           "PILOT_POINTS", "EIG_PROBE", "DENSE_PROBES", "dense_tail_seconds", "EIG_EXPONENT",
            "DEADLINE_SHARE", "FACTOR_END_NORMS", "MATVEC_END_NORMS", "FACTOR_END_COUNTS",
            "FACTOR_INTERIOR_COUNTS", "FACTOR_INTERIOR_NORMS", "MATVEC_PRODUCTS"]
 
@@ -77,8 +78,9 @@ MATVEC_END_NORMS = 1200
 FACTOR_END_COUNTS = 20
 #: when it peaks inside: counts and shift-invert windows (measured 10-30 on
 #: meshes of 10⁴-10⁵ followers, after the first window at the top of g and
-#: with the second-order bound; they no longer grow with the hump)
-FACTOR_INTERIOR_COUNTS = 40
+#: with the second-order bound, and 11-13 on Erdős–Rényi graphs of 3,050 and
+#: 10⁴ followers; they no longer grow with the hump)
+FACTOR_INTERIOR_COUNTS = 25
 #: and the norms then (measured 760-1,300)
 FACTOR_INTERIOR_NORMS = 1500
 #: products with D̆ of the matvec route (extremes and end windows)
@@ -86,6 +88,8 @@ MATVEC_PRODUCTS = 4000
 
 #: size of the dense eigvalsh timed once per process
 EIG_PROBE = 400
+#: sizes of the dense LDLᵀ (a factor's dense tail) timed once per process
+DENSE_PROBES = (400, 1200)
 #: LAPACK's time per n³ falls as n grows (BLAS 3 takes a larger share): as
 #: ``(EIG_PROBE / n) ** EIG_EXPONENT`` (measured 0.4-0.5 from 800 to 4,000)
 EIG_EXPONENT = 0.4
@@ -145,6 +149,9 @@ class RoutePlan:
         Whether the pilot saw g peak inside the spectrum (None: no pilot).
     seconds : float
         Time of the prediction (pilot and measurements included).
+    spectra : dict
+        ``{route: BreveSpectrum or None}``: the oracle each sparse route uses
+        (the dense route: None).
     """
 
     order: tuple
@@ -152,6 +159,7 @@ class RoutePlan:
     deadline: object
     interior: object
     seconds: float
+    spectra: dict = dataclasses.field(default_factory=dict)
 
 
 def machine_constants(factor=False):
@@ -164,7 +172,10 @@ def machine_constants(factor=False):
         :data:`EIG_PROBE`; see :func:`eig_seconds` for larger n);
         ``"banded"``: per n² of ``eigvals_banded`` of small bandwidth (timed
         at n = 500); ``"flop"`` (with `factor`): per ``Σ c_k²`` of one
-        CHOLMOD LDLᵀ factorisation (timed on a 60 x 60 grid).
+        CHOLMOD LDLᵀ factorisation (timed on a 60 x 60 grid);
+        ``"dense_flop"`` and ``"dense_col"`` (with `factor`): per n³/3 and
+        per column of the dense tail's LDLᵀ (timed at the two sizes
+        :data:`DENSE_PROBES`; :func:`dense_tail_seconds`).
     """
     rng = np.random.default_rng(0)
     if "eig" not in _CONSTANTS:
@@ -186,7 +197,25 @@ def machine_constants(factor=False):
         shifts = iter(np.linspace(0.1, 0.2, 10))
         seconds = _best_time(lambda: ldl.factor(next(shifts)))
         _CONSTANTS["flop"] = seconds / (ldl.flops or float(side ** 4))
+        # the dense tail: seconds = c_col n + c_dense n³/3 (the recursion's
+        # base case costs per column, the GEMMs per flop), from two sizes
+        sec = []
+        for n in DENSE_PROBES:
+            x = rng.standard_normal((n, n))
+            x = x + x.T + 2 * n * np.eye(n)
+            d = np.empty(n)
+            sec.append(_best_time(lambda: dense_ldl(np.asfortranarray(x), d), repeat=2))
+        (n1, n2), (s1, s2) = DENSE_PROBES, sec
+        c_dense = max((s2 - s1 * n2 / n1) / ((n2 ** 3 - n1 ** 2 * n2) / 3.0), 0.0)
+        _CONSTANTS["dense_flop"] = c_dense
+        _CONSTANTS["dense_col"] = max(s1 - c_dense * n1 ** 3 / 3.0, 0.0) / n1
     return dict(_CONSTANTS)
+
+
+def dense_tail_seconds(flops, const):
+    """Predicted seconds of the dense LDLᵀ of a tail of `flops` (about n³/3)."""
+    n = (3.0 * flops) ** (1.0 / 3.0)
+    return const["dense_col"] * n + const["dense_flop"] * flops
 
 
 def _best_time(fn, repeat=3):
@@ -281,13 +310,15 @@ def _sparse_cost(problem, spec, const, t_mode, interior):
                 f"x {t_mv:.2g} s")
     n_norms = FACTOR_INTERIOR_NORMS if interior else FACTOR_END_NORMS
     counts = FACTOR_INTERIOR_COUNTS if interior else FACTOR_END_COUNTS
-    flops = 0.0
+    flops, per = 0.0, 0.0
     for blk in spec.blocks:
         if blk.route == "dense":
             continue
-        flops += blk.flops if blk.flops is not None else (
+        work = blk.flops if blk.flops is not None else (
             float(blk.envelope or blk.size) * float(blk.bandwidth or 1))
-    per = flops * const["flop"]
+        tail = blk.tail_flops or 0.0
+        flops += work
+        per += (work - tail) * const["flop"] + (dense_tail_seconds(tail, const) if tail else 0.0)
     return (n_norms * t_mode + counts * per,
             f"{counts:.0f} factorisations x {per:.2g} s ({flops:.3g} flops) + "
             f"{n_norms:.0f} modes x {t_mode:.2g} s")
@@ -308,21 +339,34 @@ def plan_routes(family):
     t0 = time.perf_counter()
     problem = family.problem
     spec = problem.spectrum
+    spectra = {"dense": None, spec.route: spec}
+    alt = spec.on_factor_route()
+    if alt is not None:
+        spectra["factor"] = alt
     fits, why = _dense_fits(spec)
     if not fits:
-        costs = {"dense": RouteCost("dense", np.inf, note=why),
-                 spec.route: RouteCost(spec.route, np.nan, note="the only admissible route")}
-        return RoutePlan((spec.route,), costs, None, None, time.perf_counter() - t0)
+        costs = {"dense": RouteCost("dense", np.inf, note=why)}
+        route, note = spec.route, "the only admissible route"
+        if alt is not None and _pilot(family)[0]:
+            route, note = "factor", ("g peaks inside the spectrum: the matvec block(s) "
+                                     "factorised all the same")
+        costs[route] = RouteCost(route, np.nan, note=note)
+        return RoutePlan((route,), costs, None, None, time.perf_counter() - t0, spectra)
     interior, t_mode = _pilot(family)
     if not np.isfinite(t_mode):
         t_mode = 3e-4                  # pragma: no cover  (no stable mode in the pilot)
-    const = machine_constants(factor=spec.route != "matvec")
+    const = machine_constants(factor=spec.route != "matvec" or alt is not None)
     dense, dense_note = _dense_cost(problem, spec, const, t_mode)
     sparse, sparse_note = _sparse_cost(problem, spec, const, t_mode, interior)
     costs = {"dense": RouteCost("dense", dense, note=f"{why}; {dense_note}"),
              spec.route: RouteCost(spec.route, sparse, note=sparse_note)}
-    if dense <= sparse:
+    if alt is not None:
+        predicted, note = _sparse_cost(problem, alt, const, t_mode, interior)
+        costs["factor"] = RouteCost("factor", predicted,
+                                    note=note + "; the matvec block(s) factorised all the same")
+    first = min(costs, key=lambda r: costs[r].predicted)     # a tie: dense (first)
+    if first == "dense":
         order, deadline = ("dense",), None
     else:
-        order, deadline = (spec.route, "dense"), DEADLINE_SHARE * dense
-    return RoutePlan(order, costs, deadline, interior, time.perf_counter() - t0)
+        order, deadline = (first, "dense"), DEADLINE_SHARE * dense
+    return RoutePlan(order, costs, deadline, interior, time.perf_counter() - t0, spectra)

@@ -10,7 +10,8 @@ import dataclasses
 
 import numpy as np
 
-__all__ = ["Enclosure", "Inertia", "WindowEigenvalues", "BlockInfo"]
+__all__ = ["Enclosure", "Inertia", "WindowEigenvalues", "BlockInfo", "combine_enclosures",
+           "joined_hows"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -122,6 +123,12 @@ class BlockInfo:
     flops : float or None
         ``Σ_k c_k²`` (c_k: column counts of L), the work of one numeric
         factorisation, from the same symbolic analysis.
+    tail_flops : float or None
+        The share of `flops` in L's dense trailing block, when the
+        factorisation computes it by dense LDLᵀ (BLAS 3); None otherwise.
+    factorisable : bool
+        On the matvec route: whether a factorisation within the fill budget
+        exists all the same (the flop budget turned it down).
     """
 
     size: int
@@ -132,3 +139,19 @@ class BlockInfo:
     envelope: object = None
     fill: object = None
     flops: object = None
+    tail_flops: object = None
+    factorisable: bool = False
+
+
+def combine_enclosures(encls, k, pick):
+    """Enclosure of the min (max: `pick`) over blocks of quantities with
+    enclosures `encls`; the value of block k."""
+    lo = pick(e.lo for e in encls)
+    hi = pick(e.hi for e in encls)
+    return Enclosure(float(lo), float(hi), float(encls[k].value),
+                     joined_hows(e.how for e in encls), all(e.rigorous for e in encls))
+
+
+def joined_hows(hows):
+    """The distinct ``how`` texts, in order of first appearance, joined by "; "."""
+    return "; ".join(dict.fromkeys(hows))

@@ -354,7 +354,7 @@ def _run_plan(family, plan, rtol, max_intervals, progress):
         last = k == len(plan.order) - 1
         deadline = None if last or plan.deadline is None \
             else time.perf_counter() + plan.deadline
-        spectrum = None if route == "dense" else family.problem.spectrum
+        spectrum = None if route == "dense" else plan.spectra.get(route, family.problem.spectrum)
         search, seconds = _run_route(family, spectrum, rtol, max_intervals, progress, deadline)
         costs[route] = dataclasses.replace(costs[route], actual=seconds)
         if last:

@@ -31,7 +31,9 @@ Each block gets a *route*:
     :data:`~hinf_tracking.core.topology.BANDED_EIG_MAX_BANDWIDTH`.  Counts are
     Sylvester inertias of LDLᵀ factorisations without pivoting (CHOLMOD's
     simplicial LDLᵀ through cvxopt, one ordering and one symbolic analysis for
-    all shifts); eigenvalues come from shift-invert Lanczos (ARPACK) and
+    all shifts; when L ends in a dense block holding most of the work, as on
+    expanders, that block by BLAS-3 dense LDLᵀ, ``_ldl_tail``); eigenvalues
+    come from shift-invert Lanczos (ARPACK) and
     block shift-invert subspace iteration on the same factorisations,
     checked against the counts.  On 2-D geometric graphs L has O(N log N)
     entries (RCM's envelope grows as N^1.5).
@@ -39,7 +41,9 @@ Each block gets a *route*:
     Everything else (expander-like graphs: Erdős–Rényi...), where a
     factorisation fills in.  Only products with D̆ are used: Lanczos at the
     ends of the spectrum, Chebyshev-filtered Lanczos inside.  Counting is not
-    available (:meth:`~BreveSpectrum.count_below` raises).
+    available (:meth:`~BreveSpectrum.count_below` raises).  A factorisation
+    turned down by ``flop_budget`` alone is kept:
+    :meth:`~BreveSpectrum.on_factor_route` counts with it.
 
 What is proven, and how it is labelled
 --------------------------------------
@@ -64,7 +68,9 @@ Every interval comes with a ``how`` text and a ``rigorous`` flag.
   pivoting (P a symmetric permutation; E symmetric, since it is defined by
   the computed factors) is the exact count of the perturbed matrix
   ``A + PᵀEP``, with ``‖E‖₂ <= γ_{k+2} ‖|L| |D| |Lᵀ|‖₂`` (Higham, *Accuracy
-  and Stability of Numerical Algorithms*, Thm. 9.3; k = longest row of L).
+  and Stability of Numerical Algorithms*, Thm. 9.3, for any order of the
+  inner products; k = longest row of L, plus 2 for the dense tail's
+  factorisation, whose products use the values before division).
   That bound is evaluated a posteriori with two sparse products and reported as the
   ``margin`` of :class:`Inertia`: the count is exact for every point farther
   than ``margin`` from all eigenvalues (Weyl).  The margin is small near the
@@ -91,27 +97,22 @@ Examples
 True
 """
 
+import copy
+
 import numpy as np
 import scipy.sparse as sp
 
 from .._progress import wants_bar
-from .._validation import as_choice, as_positive_float, as_positive_int, as_progress
+from .._validation import (as_choice, as_positive_float, as_positive_int, as_progress,
+                           as_scalar)
 from ..core.topology import as_adjacency, d_breve, kappa0
-from ..exceptions import InputTypeError, ParameterError
-from ._assembly import check_breve, component_labels, diagonal_blocks
-from ._spectrum_types import BlockInfo, Enclosure, Inertia, WindowEigenvalues
+from ..exceptions import ParameterError
+from ._assembly import check_breve, component_labels, diagonal_blocks, factorised_blocks
+from ._spectrum_types import (BlockInfo, Enclosure, Inertia, WindowEigenvalues,
+                              combine_enclosures, joined_hows)
 
-__all__ = [
-    "BreveSpectrum",
-    "Enclosure",
-    "Inertia",
-    "WindowEigenvalues",
-    "BlockInfo",
-    "ROUTES",
-    "DENSE_MAX",
-    "FILL_BUDGET",
-    "FLOP_BUDGET",
-]
+__all__ = ["BreveSpectrum", "Enclosure", "Inertia", "WindowEigenvalues", "BlockInfo",
+           "ROUTES", "DENSE_MAX", "FILL_BUDGET", "FLOP_BUDGET"]
 
 #: the routes, cheapest first
 ROUTES = ("dense", "banded", "factor", "matvec")
@@ -124,10 +125,6 @@ FLOP_BUDGET = 1e9
 
 _MAX_WINDOW = 2000          # eigenvalues one Lanczos window may return
 
-
-# --------------------------------------------------------------------------
-# the oracle
-# --------------------------------------------------------------------------
 
 class BreveSpectrum:
     """Spectrum oracle for a symmetric D̆ = I - M/κ (see the module docstring).
@@ -214,14 +211,9 @@ class BreveSpectrum:
             raise ParameterError(
                 f"route='dense' needs a dense {self.n}x{self.n} matrix; expected "
                 f"at most {20 * DENSE_MAX} rows for a forced dense route")
-        self._blocks = diagonal_blocks(mat, labels, count, self.kappa, dense_max=dense_max,
-                                       fill_budget=fill_budget, flop_budget=flop_budget,
-                                       route=route, progress=self._progress)
-        self.blocks = tuple(b.info() for b in self._blocks)
-        self.route = max((b.route for b in self._blocks), key=ROUTES.index)
-        self.reason = "; ".join(
-            f"{b.size} rows: {b.reason}" for b in self.blocks) or "empty"
-        self.is_affordable = all(b.route != "matvec" for b in self._blocks)
+        self._set_blocks(diagonal_blocks(mat, labels, count, self.kappa, dense_max=dense_max,
+                                         fill_budget=fill_budget, flop_budget=flop_budget,
+                                         route=route, progress=self._progress))
 
     # --- construction helpers -------------------------------------------
     @classmethod
@@ -260,6 +252,32 @@ class BreveSpectrum:
         h = as_positive_float(h, "h")
         return cls(d_breve(adj, h), kappa0(adj) + h, **kw)
 
+    def on_factor_route(self):
+        """This oracle with its matvec blocks factorised all the same, or None.
+
+        A block whose factor fits `fill_budget` but exceeds `flop_budget` is
+        on the matvec route with its analysed factorisation kept
+        (``BlockInfo.factorisable``); for a caller that has weighed the cost
+        (the route planner of ``network_norm``) this gives an oracle that
+        counts with it.  None when no block is on the matvec route or one has
+        no factorisation.
+        """
+        if self._on_factor is None and self.route == "matvec":
+            blocks = factorised_blocks(self._blocks)
+            if blocks is not None:
+                other = copy.copy(self)
+                other._set_blocks(blocks)
+                self._on_factor = other
+        return self._on_factor
+
+    def _set_blocks(self, blocks):
+        self._blocks = blocks
+        self.blocks = tuple(b.info() for b in blocks)
+        self.route = max((b.route for b in blocks), key=ROUTES.index)
+        self.reason = "; ".join(f"{b.size} rows: {b.reason}" for b in self.blocks) or "empty"
+        self.is_affordable = all(b.route != "matvec" for b in blocks)
+        self._on_factor = None       # on_factor_route(), built on first use
+
     # --- queries --------------------------------------------------------
     def __repr__(self):
         return (f"BreveSpectrum(n={self.n}, kappa={self.kappa}, route={self.route!r}, "
@@ -286,8 +304,8 @@ class BreveSpectrum:
         parts = [b.extremes() for b in self._blocks]
         lows = [p[0] for p in parts]
         highs = [p[1] for p in parts]
-        lam_min = _combine(lows, np.argmin([e.value for e in lows]), min)
-        lam_max = _combine(highs, np.argmax([e.value for e in highs]), max)
+        lam_min = combine_enclosures(lows, np.argmin([e.value for e in lows]), min)
+        lam_max = combine_enclosures(highs, np.argmax([e.value for e in highs]), max)
         return lam_min, lam_max
 
     def gap(self):
@@ -311,7 +329,7 @@ class BreveSpectrum:
         (True, True)
         """
         parts = [b.gap() for b in self._blocks]
-        return _combine(parts, np.argmin([e.value for e in parts]), min)
+        return combine_enclosures(parts, np.argmin([e.value for e in parts]), min)
 
     def _need_counts(self, what):
         if not self.is_affordable:
@@ -349,7 +367,7 @@ class BreveSpectrum:
         >>> (i.negative, i.zero, i.positive)
         (1, 2, 0)
         """
-        x = _as_real(x, "x")
+        x = as_scalar(x, "x")
         self._need_counts("inertia")
         neg = zero = pos = 0
         margin, hows = 0.0, []
@@ -358,7 +376,7 @@ class BreveSpectrum:
             neg, zero, pos = neg + n_, zero + z_, pos + p_
             margin = max(margin, m_)
             hows.append(how)
-        return Inertia(neg, zero, pos, margin, _joined(hows))
+        return Inertia(neg, zero, pos, margin, joined_hows(hows))
 
     def count_below(self, x):
         """Number of eigenvalues of D̆ strictly below x, with multiplicity.
@@ -463,34 +481,11 @@ class BreveSpectrum:
         v = np.concatenate(vals) if vals else np.empty(0)
         e = np.concatenate(errs) if errs else np.empty(0)
         order = np.argsort(v, kind="stable")
-        return WindowEigenvalues(v[order], e[order], count, complete, _joined(hows))
-
-
-def _combine(encls, k, pick):
-    """Enclosure of the min (max) over blocks of quantities with enclosures."""
-    lo = pick(e.lo for e in encls)
-    hi = pick(e.hi for e in encls)
-    return Enclosure(float(lo), float(hi), float(encls[k].value),
-                     _joined(e.how for e in encls), all(e.rigorous for e in encls))
-
-
-def _joined(hows):
-    """The distinct ``how`` texts, in order of first appearance, joined by "; "."""
-    return "; ".join(dict.fromkeys(hows))
-
-
-def _as_real(x, name):
-    try:
-        value = float(x)
-    except (TypeError, ValueError):
-        raise InputTypeError(f"{name} must be a real number, got {x!r}") from None
-    if not np.isfinite(value):
-        raise ParameterError(f"{name} must be finite, got {value}")
-    return value
+        return WindowEigenvalues(v[order], e[order], count, complete, joined_hows(hows))
 
 
 def _window(a, b):
-    a, b = _as_real(a, "a"), _as_real(b, "b")
+    a, b = as_scalar(a, "a"), as_scalar(b, "b")
     if a > b:
         raise ParameterError(f"the window [a, b] must have a <= b, got a={a}, b={b}")
     return a, b
