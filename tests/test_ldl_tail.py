@@ -207,3 +207,52 @@ def test_a_matvec_block_keeps_its_factorisation_for_the_planner():
     assert spec.route == "matvec" and spec.on_factor_route() is None
     # not on the matvec route
     assert BreveSpectrum(D, kappa, dense_max=500, progress=False).on_factor_route() is None
+
+
+def test_a_diagonal_entry_that_is_exactly_zero_is_kept():
+    # D̆_jj = 1 makes M_jj = 0, which sparse arithmetic drops (found by a review:
+    # TailLdl raised ValueError while CHOLMOD's Ldl counted correctly)
+    adj = graphs.erdos_renyi_adjacency(1500, 6.0, 0.01, seed=1)
+    M = _m_of(adj).tolil()
+    j = 11
+    M[j, :] = 0.0
+    M[:, j] = 0.0
+    M[j, j] = 0.0
+    M[j, 12] = M[12, j] = -1e-3
+    M = sp.csr_matrix(M)
+    M.eliminate_zeros()
+    assert M[j, j] == 0.0 and M.diagonal().size == M.shape[0]
+    ldl = Ldl(M)
+    k = dense_tail(ldl.counts)
+    for s in (0.37 * 21.0, -0.01):
+        _check_factorisation(M, k, s)
+
+
+def test_a_matrix_symmetric_to_rounding_is_read_from_its_lower_triangle():
+    # CHOLMOD and LAPACK read the lower triangle; so does TailLdl (a review found
+    # the head-tail coupling read from the upper one: a count that depended on k)
+    M = sp.csr_matrix(np.array([[1.0, 1.0 + 5e-13, 0.0],
+                                [1.0, 1.0, 0.5],
+                                [0.0, 0.5, 2.0]]))
+    s = -2.5e-13
+    ref = Ldl(M)
+    ref_count = None
+    assert ref.factor(s)
+    _, d_ref, _ = ref.factors()
+    ref_count = int(np.sum(d_ref < 0))
+    for k in range(4):
+        tl = TailLdl(M, ref, k)
+        assert tl.factor(s)
+        assert int(np.sum(tl.factors()[1] < 0)) == ref_count
+
+
+def test_no_solve_or_factors_after_a_failed_factorisation():
+    M = sp.csr_matrix(np.array([[1.0, 1.0, 0.0], [1.0, 2.0, 1.0], [0.0, 1.0, 3.0]]))
+    ldl = Ldl(M)
+    tl = TailLdl(M, ldl, 0)
+    zero = M.toarray()[tl.perm[0], tl.perm[0]]        # the first pivot vanishes at s = M_00
+    assert tl.factor(0.5) and tl.factor(zero) is False and tl.shift is None
+    with pytest.raises(RuntimeError):
+        tl.solve(np.ones(3))
+    with pytest.raises(RuntimeError):
+        tl.factors()

@@ -160,9 +160,10 @@ def _interior_problem(n):
 
 def test_matvec_interior_maximum_is_an_honest_bracket():
     # without counts an interior hump cannot be proven free of other
-    # eigenvalues, and the matvec bound for λ_min (non-bipartite graph) leaves
-    # λ's with unstable modes in the enclosure: a bracket with upper = inf,
-    # whose lower end the window search raises to an interior eigenvalue
+    # eigenvalues: a bracket, whose lower end the window search raises to an
+    # interior eigenvalue; the bound below λ_min (ρ(|M|) at the Perron vector of
+    # |M|) keeps the enclosure clear of unstable modes, so the upper end is
+    # finite (with a Ritz vector of D̆ in that bound it was inf)
     from hinf_tracking.spectral.spectral_norm import MATVEC_WINDOWS_MAX
 
     prob, F = _interior_problem(2000)
@@ -176,7 +177,7 @@ def test_matvec_interior_maximum_is_an_honest_bracket():
     assert res.lower <= ref * (1 + 1e-9) and ref <= res.upper
     assert res.lower > max(norms[0], norms[-1])     # an interior eigenvalue was found
     assert 0 < len(res.windows) <= MATVEC_WINDOWS_MAX
-    assert "not stable" in res.method
+    assert np.isfinite(res.upper) and "not stable" not in res.method
     with pytest.raises(InexactNormError, match="bracket"):
         res.value
 

@@ -221,6 +221,24 @@ def test_flop_budget_sends_expanders_to_the_matvec_route():
 
 # ------------------------------------------------------------- matvec route
 
+@pytest.mark.parametrize("degree, seed", [(6.0, 1), (3.0, 2), (12.0, 3)])
+def test_matvec_lambda_min_bound_is_rho_of_abs_m(degree, seed):
+    # μ_max(M) <= ρ(|M|) <= max (|M|y)_i / y_i is tight at the Perron vector of
+    # |M|, which the bound now uses (from a Ritz vector of D̆, as before, it was
+    # 0.79 below λ_min at 10⁵ followers); reference: LAPACK on |M| and on D̆
+    adj = graphs.erdos_renyi_adjacency(1500, degree, 0.01, seed=seed)
+    spec, ev, D, kappa = _setup(adj, fill_budget=1000)
+    assert spec.route == "matvec"
+    lo = spec.extremes()[0]
+    assert lo.rigorous and lo.lo <= ev[0] <= lo.hi and "ρ(|M|)" in lo.how
+    big = [b for b in spec._blocks if b.route == "matvec"][0]
+    rho = np.linalg.eigvalsh(np.abs(big.M.toarray()))[-1]
+    # a valid bound on ρ(|M|), and tight to ARPACK's tolerance
+    assert 1.0 - rho / kappa - 1e-7 <= lo.lo <= 1.0 - rho / kappa + 1e-12
+    if degree == 6.0:        # the top eigenvector of M is localised: ρ(|M|) is near μ_max
+        assert ev[0] - lo.lo < 0.02 * (ev[-1] - ev[0])
+
+
 @pytest.mark.parametrize("n", [800, pytest.param(3000, marks=pytest.mark.slow)])
 def test_matvec_route_er_extremes_and_end_windows(n):
     adj = graphs.erdos_renyi_adjacency(n, seed=1)

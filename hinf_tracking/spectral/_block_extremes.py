@@ -11,9 +11,10 @@ Ritz pairs (``extreme_pair``, ``lanczos``) and counts (``inertia_mu``).
 """
 
 import numpy as np
+import scipy.sparse.linalg as spla
 
 from .._constants import EPS
-from ._lanczos import higham_gamma, kahan_bound, rayleigh_lower, rayleigh_ritz
+from ._lanczos import higham_gamma, kahan_bound, rayleigh_lower, rayleigh_ritz, start_vector
 from ._spectrum_types import Enclosure
 
 __all__ = []  # private module
@@ -153,17 +154,17 @@ def factor_extremes(block):
     return _lam_enclosure(*bottom, kappa), _lam_enclosure(*top, kappa), gap
 
 
-def _perron_bounds(block, v):
-    """``(lower, how_lower, upper, how_upper)`` on λ_max of D̆ >= 0 from the Ritz vector v.
+def _perron_bounds(D, v):
+    """``(lower, how_lower, upper, how_upper)`` on ρ(D) of a nonnegative D
+    (CSR) from a vector v near its Perron vector.
 
-    Positive vectors near the Perron vector: the Ritz vector itself (tight,
-    when it is positive), shifted copies (always positive) and
-    :data:`PERRON_STEPS` products with D̆ + I >= 0, which damp the error
-    components that spread the ratios (D̆y)_i / y_i (on an Erdős–Rényi graph of
-    10^6 followers: 3.7e-14 -> 2.4e-14 above the Ritz value); every one gives a
-    valid bound, the best is kept.
+    Positive vectors near the Perron vector: v itself (tight, when it is
+    positive), shifted copies (always positive) and :data:`PERRON_STEPS`
+    products with D + I >= 0, which damp the error components that spread
+    the ratios (Dy)_i / y_i (on an Erdős–Rényi graph of 10^6 followers:
+    3.7e-14 -> 2.4e-14 above the Ritz value); every one gives a valid
+    bound, the best is kept.
     """
-    D = block.D
     x = np.abs(v)
     candidates = [x]
     for _ in range(PERRON_STEPS):
@@ -171,7 +172,7 @@ def _perron_bounds(block, v):
         x = x / np.max(x)
         candidates.append(x)
     cw, t_low, how_lo = np.inf, -np.inf, "residual bound"
-    # (D̆y)_i is computed with a relative error at most γ_row (D̆ >= 0, y > 0),
+    # (Dy)_i is computed with a relative error at most γ_row (D >= 0, y > 0),
     # the division adds eps: the ratios are widened by both (the factors below
     # carry γ once more than needed: conservative)
     row = int(np.max(np.diff(D.indptr)))
@@ -189,6 +190,18 @@ def _perron_bounds(block, v):
     return t_low, how_lo, cw, "Collatz-Wielandt ρ(D̆) <= max (D̆y)_i / y_i"
 
 
+def _perron_vector(mat, fallback):
+    """The Perron vector of the nonnegative `mat` from Lanczos (the Ritz vector
+    so far when ARPACK stops early; `fallback` when it has none)."""
+    n = mat.shape[0]
+    try:
+        return spla.eigsh(mat, k=1, which="LA", v0=start_vector(n, positive=True),
+                          ncv=min(n - 1, 40), tol=1e-8, maxiter=50 * n)[1][:, 0]
+    except spla.ArpackNoConvergence as exc:          # pragma: no cover
+        vecs = exc.eigenvectors
+        return vecs[:, 0] if vecs is not None and vecs.shape[1] else fallback
+
+
 def _matvec_top(block):
     """Enclosures of λ_max and ``1 - λ_max``: Lanczos, residual bound from below;
     Collatz-Wielandt (D̆ >= 0) or Gershgorin above."""
@@ -197,7 +210,7 @@ def _matvec_top(block):
     hi, how_hi, rig = block.gersh[1], "Gershgorin", True
     t_low, how_lo = -np.inf, "residual bound"
     if block.nonneg:
-        t_low, how_lo, cw, how_cw = _perron_bounds(block, v)
+        t_low, how_lo, cw, how_cw = _perron_bounds(block.D, v)
         if cw < hi:
             hi, how_hi = cw, how_cw
     lo = max(t_max - r_max, t_low)
@@ -214,9 +227,11 @@ def _matvec_bottom(block):
     _, X = block.lanczos(1, "SA")
     t_min, v, r_min = first_ritz(block.D, X, block.norm_d)
     lo, how_lo = block.gersh[0], "Gershgorin"
-    y = np.abs(v)
-    y = y + 1e-3 * np.max(y)
-    rho = float(np.max((abs(block.M) @ y) / y)) * (1.0 + 8.0 * EPS) + 8 * EPS
+    # μ_max(M) <= ρ(|M|) <= max (|M|y)_i / y_i for y > 0, tight at the Perron
+    # vector of |M| (a Ritz vector of D̆ there gave ρ(|M|) 1.7x too large on
+    # an Erdős–Rényi graph of 10⁵ followers)
+    absM = abs(block.M).tocsr()
+    rho = _perron_bounds(absM, _perron_vector(absM, np.abs(v) + 1e-3 * np.max(np.abs(v))))[2]
     if 1.0 - rho / block.kappa > lo:
         lo, how_lo = 1.0 - rho / block.kappa, "μ_max(M) <= ρ(|M|) (Collatz-Wielandt)"
     hi = t_min + r_min

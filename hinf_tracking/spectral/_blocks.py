@@ -221,7 +221,7 @@ class SparseBlock:
         res = None
         how = (f"LDLᵀ without pivoting in "
                f"{'RCM' if self.ldl.order == 'natural' else 'a fill-reducing (AMD)'}"
-               " order, CHOLMOD (Sylvester inertia)")
+               f" order, {self.ldl.how} (Sylvester inertia)")
         for tries, s in enumerate(self._nudged(s0)):   # a zero pivot: nudge the shift
             res = self.inertia_mu(s)
             if res is not None:

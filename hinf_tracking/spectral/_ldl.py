@@ -89,6 +89,7 @@ class Ldl:
         from cvxopt import matrix
         n = M.shape[0]
         self.order = "natural" if natural else "AMD"
+        self.how = "CHOLMOD"
         low = sp.tril(M, k=-1, format="coo")
         self.n = n
         self._diag = np.asarray(M.diagonal(), dtype=float).ravel()

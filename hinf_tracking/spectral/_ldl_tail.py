@@ -237,24 +237,26 @@ class TailLdl:
 
     def __init__(self, M, symbolic, k):
         self.n, self.k = symbolic.n, int(k)
-        self.order = "AMD, dense tail"
+        self.order = "AMD"
+        self.how = "the head by levels, the dense tail by BLAS-3 LDLᵀ"
         self.nnz, self.flops = symbolic.nnz, symbolic.flops
         sq = symbolic.counts.astype(float) ** 2
         self.head_flops, self.tail_flops = float(np.sum(sq[:k])), float(np.sum(sq[k:]))
         self.perm = symbolic.perm
-        self._Mp = sp.csr_matrix(M)[self.perm][:, self.perm].tocsr()
-        self._Mp.sum_duplicates()
+        # the lower triangle of M, as CHOLMOD reads it, mirrored (D̆ may be
+        # symmetric only to rounding), with every diagonal entry stored (an
+        # exactly zero one is dropped by sparse arithmetic)
+        low = sp.tril(sp.csr_matrix(M)[self.perm][:, self.perm], k=-1, format="coo")
+        n = self.n
+        rows = np.concatenate([low.row, low.col, np.arange(n)])
+        cols = np.concatenate([low.col, low.row, np.arange(n)])
+        vals = np.concatenate([low.data, low.data, M.diagonal()[self.perm]])
+        self._Mp = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
         self._Mp.sort_indices()
-        self._diag = self._diag_positions(self._Mp)
+        pos = np.repeat(np.arange(n), np.diff(self._Mp.indptr))
+        self._diag = np.flatnonzero(pos == self._Mp.indices)
         self.shift = None
-
-    @staticmethod
-    def _diag_positions(A):
-        rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
-        pos = np.flatnonzero(rows == A.indices)
-        if pos.size != A.shape[0]:
-            raise ValueError("TailLdl needs every diagonal entry of M stored")
-        return pos
+        self._levels = self._d = self._LT = None
 
     def shifted(self, s):
         """``P (M - sI) Pᵀ`` (CSR)."""
@@ -267,6 +269,7 @@ class TailLdl:
         if self.shift == s:
             return True
         self.shift = None
+        self._levels = self._d = self._LT = None
         with large_dense():          # the GEMMs of the tail, even inside a window
             levels, d_head, T = eliminate_head(self.shifted(s), self.k)
             if levels is None:
@@ -274,14 +277,20 @@ class TailLdl:
             d_tail = np.empty(self.n - self.k)
             if not dense_ldl(T, d_tail):
                 return False
-        self._levels, self._T = levels, T
+        self._levels = levels
         self._d = np.concatenate([d_head, d_tail])
-        self._LT = np.tril(T, -1) + np.eye(T.shape[0])
+        self._LT = np.tril(T, -1)
+        np.fill_diagonal(self._LT, 1.0)
         self.shift = s
         return True
 
+    def _current(self):
+        if self.shift is None:
+            raise RuntimeError("no factorisation: the last factor() failed or none was made")
+
     def solve(self, X):
         """``(M - sI)⁻¹ X`` with the factorisation at ``self.shift``."""
+        self._current()
         X = np.asarray(X, dtype=float)
         Y = X.reshape(self.n, -1)[self.perm].copy()
         k = self.k
@@ -304,6 +313,7 @@ class TailLdl:
         """(|L| as a LinearOperator, d, the entries of each row of L plus 2)
         of the current factorisation; the 2 pay the extra rounding per term
         (module docstring)."""
+        self._current()
         n, k, levels = self.n, self.k, self._levels
         absT = np.abs(self._LT)
 

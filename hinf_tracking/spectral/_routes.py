@@ -56,6 +56,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .._threads import large_dense
 from ..app.budget import DEFAULT_MAX_MEMORY, dense_route_bytes, format_size
 from ..core.topology import BANDED_EIG_MAX_BANDWIDTH
 from ._ldl_tail import dense_ldl
@@ -204,7 +205,8 @@ def machine_constants(factor=False):
             x = rng.standard_normal((n, n))
             x = x + x.T + 2 * n * np.eye(n)
             d = np.empty(n)
-            sec.append(_best_time(lambda: dense_ldl(np.asfortranarray(x), d), repeat=2))
+            with large_dense():
+                sec.append(_best_time(lambda: dense_ldl(np.asfortranarray(x), d), repeat=2))
         (n1, n2), (s1, s2) = DENSE_PROBES, sec
         c_dense = max((s2 - s1 * n2 / n1) / ((n2 ** 3 - n1 ** 2 * n2) / 3.0), 0.0)
         _CONSTANTS["dense_flop"] = c_dense
