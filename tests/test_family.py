@@ -258,3 +258,41 @@ def test_second_order_bound_stops_at_a_target_and_is_inf_when_not_proven():
     assert fam.sup_bound(0.5, 1.0 / d) == np.inf           # r d = 1: small gain fails
     unstable = fam.with_gain(0.0 * fam.F)
     assert unstable.sup_bound(0.5, 1e-3) == np.inf
+
+
+@settings(max_examples=40)
+@given(hump_families(), st.booleans())
+def test_property_local_lower_bound_holds(data, at_peak):
+    # min g over [c - r, c + r] >= the bound from the mode at c at one frequency
+    # (its peak, or any other); reference: slycot's AB13DD on hand-built modes
+    fam, c, share = data
+    g, a, b, d = fam.variation_gains(c)
+    if not np.isfinite(g):
+        return
+    r = share / d
+    omega = fam.curve([c])[1][0] if at_peak else 0.37
+    low = fam.local_lower_bound(c, r, omega)
+    samples = [_mode_norm(fam, x) for x in np.linspace(c - r, c + r, 41)]
+    assert low <= min(samples) * (1 + 1e-9) + 1e-12
+    assert low <= g * (1 + 1e-9)
+
+
+def test_local_lower_bound_is_second_order_at_the_top_of_a_hump():
+    # at the top of g the first-order bound g - r a b / (1 - r d) loses about
+    # 200x what the second-order one does (measured 0.039 against 2.3e-4 at
+    # r = 1e-4 on this hump), which is what lets a matvec bracket close
+    from test_spectral_routes import A_HUMP, F_HUMP
+
+    prob = ht.TrackingProblem(A_HUMP, 2, 0.5 * np.eye(2), np.eye(2), path_adjacency(3),
+                              np.eye(2), np.eye(4), h=0.2)
+    fam = ht.ModeFamily(prob, F_HUMP)
+    grid = np.linspace(0.3, 0.7, 401)
+    g_grid, f_grid = fam.curve(grid)
+    k = int(np.argmax(g_grid))
+    for r in (1e-3, 1e-4):
+        low = fam.local_lower_bound(grid[k], r, f_grid[k])
+        true = min(_mode_norm(fam, x) for x in np.linspace(grid[k] - r, grid[k] + r, 81))
+        first = g_grid[k] - fam.variation_bound(grid[k], r)
+        assert first < low <= true
+        assert g_grid[k] - low < 0.05 * (g_grid[k] - first)
+    assert fam.local_lower_bound(grid[k], 1e6, f_grid[k]) == -np.inf   # r ‖Q‖ >= 1

@@ -221,6 +221,22 @@ def test_flop_budget_sends_expanders_to_the_matvec_route():
 
 # ------------------------------------------------------------- matvec route
 
+@pytest.mark.parametrize("centre, half", [(0.49, 1e-5), (0.2, 1e-4), (0.8, 3e-6)])
+def test_matvec_narrow_windows_prove_each_value_by_its_residual(centre, half):
+    # a window too narrow for the window filter's capped degree: a delta
+    # filter at its centre; every value is within its error of an eigenvalue
+    # (reference: LAPACK), and nothing claims the window complete
+    adj = graphs.erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1)
+    spec, ev, _, _ = _setup(adj, fill_budget=1000)
+    assert spec.route == "matvec"
+    w = spec.eigenvalues_in(centre - half, centre + half)
+    assert "delta filter" in w.how and not w.complete and w.count is None
+    assert w.values.size > 0
+    for v, e in zip(w.values, w.errors):
+        assert np.min(np.abs(ev - v)) <= e
+        assert abs(v - centre) < 0.02                # near the window, not anywhere
+
+
 @pytest.mark.parametrize("degree, seed", [(6.0, 1), (3.0, 2), (12.0, 3)])
 def test_matvec_lambda_min_bound_is_rho_of_abs_m(degree, seed):
     # μ_max(M) <= ρ(|M|) <= max (|M|y)_i / y_i is tight at the Perron vector of

@@ -1,7 +1,8 @@
 """The validated variation bound of :class:`~hinf_tracking.analysis.family.ModeFamily`.
 
 Private module: the numerical work behind ``ModeFamily.variation_gains``,
-``ModeFamily.variation_bound`` and ``ModeFamily.unstable_throughout``.  The
+``ModeFamily.variation_bound``, ``ModeFamily.local_lower_bound`` and
+``ModeFamily.unstable_throughout``.  The
 methods keep the caching and the count of norm evaluations, and their
 docstrings state the arguments (Woodbury's identity and small gain for the
 bound; PBH and a resolvent circle for instability).  The functions here take
@@ -12,6 +13,7 @@ import numpy as np
 
 from .._constants import EPS
 from .._threads import small_dense
+from .._validation import as_dt_value, is_discrete_dt
 from ..lti.norms import hinfnorm_abcd
 from ..lti.stability import STABLE, pole_classes
 
@@ -153,6 +155,47 @@ def second_order_sup(problem, A0, F, r, gains, tol, polish, target=None):
     k2 = norm(A3, B3, np.hstack([np.zeros((C.shape[0], 2 * n)), C]))
     upper = min(upper, first + (r * r * k2 + r ** 3 * a * d * d * b) / (1.0 - r * d))
     return float(upper), 3
+
+
+def local_lower_bound(problem, A0, F, omega, r):
+    """A lower bound on ``min g(λ)`` over real ``|λ - c| <= r`` from the mode
+    ``A0`` at c and one frequency `omega` (its peak), second order in r.
+
+    At the point z of `omega`, with ``H = (zI - A0)⁻¹``, ``P = C H F``,
+    ``Q = C̃ H F`` and ``S = C̃ H B̂ω``, Woodbury's identity gives the mode at
+    ``c + δ`` exactly: ``G_{c+δ}(z) = G + δ P S + δ² P Q (I - δQ)⁻¹ S`` with
+    ``G = C H B̂ω``.  With (σ, u, w) the top singular triple of G(z),
+    ``g(c + δ) >= σ_max(G_{c+δ}(z)) >= |u* G_{c+δ}(z) w|``, so for ``|δ| <= r``
+    and ``r ‖Q‖ < 1``
+
+        g(c + δ) >= σ - r |u* P S w| - r² ‖P‖ ‖Q‖ ‖S‖ / (1 - r ‖Q‖)
+
+    (an unstable mode has g = inf, above any bound).  At the top of a hump
+    ``u* P S w`` is g's slope there, near 0, where the first-order bound
+    ``g(c) - r a b / (1 - r d)`` pays the full gains.  The matrices are
+    formed in floating point: the bound subtracts ``64 (n + m) eps cond(zI -
+    A0)`` times its terms.  -inf when ``r ‖Q‖ >= 1`` or nothing is finite.
+    """
+    discrete = is_discrete_dt(problem.dt)
+    z = np.exp(1j * omega * as_dt_value(problem.dt)) if discrete else 1j * omega
+    if not np.isfinite(z):
+        return -np.inf
+    n = A0.shape[0]
+    Z = z * np.eye(n) - A0
+    with np.errstate(all="ignore"):
+        cond = np.linalg.cond(Z)
+        HF, HB = np.linalg.solve(Z, F), np.linalg.solve(Z, problem.B_hat_w)
+        P, Q = problem.C @ HF, problem.C_tilde @ HF
+        S, G = problem.C_tilde @ HB, problem.C @ HB
+        U, sv, Wh = np.linalg.svd(G)
+        slope = abs(U[:, 0].conj() @ P @ S @ Wh[0].conj())
+        nq = np.linalg.norm(Q, 2)
+        if not (np.isfinite(cond) and np.isfinite(sv[0]) and r * nq < 1.0):
+            return -np.inf
+        rest = r * slope + r * r * np.linalg.norm(P, 2) * nq * np.linalg.norm(S, 2) / (1 - r * nq)
+        allow = 64.0 * (n + G.shape[0] + G.shape[1]) * EPS * cond * (sv[0] + rest)
+    low = float(sv[0] - rest - allow)
+    return low if np.isfinite(low) else -np.inf
 
 
 def fixed_unstable_pole(A_hat, F, C_tilde, stability_tol):

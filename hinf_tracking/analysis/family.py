@@ -32,8 +32,8 @@ from ..lti.stability import STABLE, pole_classes
 from ._gradients import norm_gradient, radius_gradient
 from ._norm_cache import NormCache
 from ._realisation import real_realisation, signal_names, stable_mode_norm
-from ._variation import (fixed_unstable_pole, pole_stays_outside, second_order_sup,
-                         variation_bound, woodbury_gains)
+from ._variation import (fixed_unstable_pole, local_lower_bound, pole_stays_outside,
+                         second_order_sup, variation_bound, woodbury_gains)
 from .grouping import unique_eigenvalues
 
 # unique_eigenvalues is re-exported here, where the mode loops that use it live
@@ -423,6 +423,13 @@ class ModeFamily:
         AB13DD accuracy of the three gains.
         """
         return variation_bound(self.variation_gains(c), r)
+
+    def local_lower_bound(self, c, r, omega):
+        """Validated lower bound on ``g(λ)`` over real ``|λ - c| <= r`` from the
+        mode at c at one frequency `omega` (its peak): second order in r, no
+        norm (``_variation.local_lower_bound``); -inf when not proven."""
+        return local_lower_bound(self._problem, np.real(self.matrix(c)), self._F,
+                                 float(omega), float(r))
 
     def sup_bound(self, c, r, target=None):
         """Validated upper bound on ``g(λ)`` over real ``|λ - c| <= r``, second order in r.

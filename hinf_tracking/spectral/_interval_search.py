@@ -196,8 +196,10 @@ class IntervalSearch:
             if not norms[j] > max(low, self.best_low):
                 break
             if errors[j] > 0 and np.isfinite(norms[j]):
-                # not exactly an eigenvalue: the validated variation over its error
-                low = max(low, float(norms[j] - self.var_at(values[j], errors[j], centre)))
+                # not exactly an eigenvalue: the validated variation over its error,
+                # or the second-order bound at its peak frequency (sharper at a top)
+                low = max(low, float(norms[j] - self.var_at(values[j], errors[j], centre)),
+                          self.family.local_lower_bound(values[j], errors[j], fpeaks[j]))
             else:
                 low = max(low, float(norms[j]))
         if track_high:
@@ -307,6 +309,11 @@ class IntervalSearch:
             if count == 0:
                 self.excluded.append((a, b))
                 return
+        if count is None and g_c >= self.best_low and np.isfinite(var) and var > 0.25 * max(
+                self.rtol * g_c, BRACKET_SHARE * (g_c - self.best_low)):
+            # no counts, above the lower end: the second-order bound, before any split
+            sup = min(sup, self._tight_sup(a, b))
+            var = sup - g_c
         if not self._settle(a, b, count, g_c, var, sup, source):
             self._split(a, b, sup, source)
 

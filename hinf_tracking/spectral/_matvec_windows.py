@@ -4,8 +4,9 @@
 :func:`matvec_window` on the matvec route: Lanczos from an end of the spectrum
 when the window reaches it, Chebyshev-filtered Lanczos inside (a
 Chebyshev-Jackson approximation p of the window's indicator, so that p(D̆) has
-its largest eigenvalues on the window).  Every Ritz value gets Kahan's bound;
-without a factorisation no count proves the window complete.
+its largest eigenvalues on the window), and a delta filter
+(:func:`delta_ritz`) for a window too narrow for that.  Every Ritz value gets
+Kahan's bound; without a factorisation no count proves the window complete.
 """
 
 import numpy as np
@@ -20,6 +21,11 @@ __all__ = []  # private module
 MAX_DEGREE = 1000
 #: Rademacher probes of the Hutchinson estimate of the window's count
 PROBES = 16
+#: most Chebyshev degree of the delta filter of a window too narrow for
+#: MAX_DEGREE (products with D̆ per vector; 0.1-0.2 s per 100 at 10⁵ rows)
+MAX_DELTA_DEGREE = 8000
+#: random vectors the delta filter is applied to at once
+DELTA_VECTORS = 4
 
 
 def grown(k, max_count, n):
@@ -62,6 +68,51 @@ def window_polynomial(a, b, lo, hi):
     grid = np.cos(np.linspace(np.arccos(tb), np.arccos(ta), 400))
     p_min = float(np.min(np.polynomial.chebyshev.chebval(grid, coef)))
     return centre, half, coef, p_min
+
+
+def delta_ritz(block, sigma, radius):
+    """Eigenvalues of D̆ near sigma, each proven to within its own residual.
+
+    A Jackson-damped Chebyshev expansion of the delta function at sigma (the
+    kernel polynomial method's; about ``π/deg`` wide in ``θ = arccos t``) of
+    the degree that resolves `radius`, at most :data:`MAX_DELTA_DEGREE`,
+    applied to :data:`DELTA_VECTORS` random vectors, then Rayleigh-Ritz on
+    their span.  For a unit vector x, ``‖D̆x - θx‖`` bounds the distance from
+    θ to the nearest eigenvalue: each Ritz value gets its own residual (plus
+    the rounding allowance of :func:`rayleigh_ritz`).  Nothing says the
+    eigenvalues near sigma are all found; what is found is proven.
+
+    Returns
+    -------
+    values, errors : ndarray
+    degree : int
+    """
+    n = block.size
+    lam_min, lam_max, _ = block.extremes()
+    lo, hi = lam_min.lo, lam_max.hi
+    centre, half = 0.5 * (hi + lo), 0.5 * (hi - lo)
+    t0 = float(np.clip((sigma - centre) / half, -1.0, 1.0))
+    theta = np.arccos(t0)
+    width = radius / (half * max(np.sin(theta), 1e-3))      # in θ
+    deg = int(min(MAX_DELTA_DEGREE, max(50, np.ceil(2.0 * np.pi / max(width, 1e-12)))))
+    jj = np.arange(deg + 1)
+    alpha = np.pi / (deg + 2)                               # Jackson damping
+    damp = ((1 - jj / (deg + 2)) * np.sin(alpha) * np.cos(jj * alpha)
+            + np.cos(alpha) * np.sin(jj * alpha) / (deg + 2)) / np.sin(alpha)
+    coef = damp * np.cos(jj * theta)
+    coef[0] *= 0.5
+    D = block.D
+    X = np.random.default_rng(SEED).standard_normal((n, DELTA_VECTORS))
+    with progress_bar(block.progress, desc="delta filter", unit="matvec", total=deg) as bar:
+        t_prev, t_cur = X, (D @ X - centre * X) / half
+        Y = coef[0] * t_prev + coef[1] * t_cur
+        for c in coef[2:]:
+            t_prev, t_cur = t_cur, 2.0 * (D @ t_cur - centre * t_cur) / half - t_prev
+            Y += c * t_cur
+            bar.update(1)
+    vals, _, R, slack = rayleigh_ritz(D, Y, block.norm_d)
+    errs = np.linalg.norm(R, axis=0) + slack
+    return vals, errs, deg
 
 
 def filtered_ritz_vectors(block, a, b, max_count):
@@ -148,6 +199,16 @@ def matvec_window(block, a, b, max_count):
                + " of the spectrum; Kahan bound; completeness not proven "
                "(no factorisation)")
         complete_hint = far
+    elif (window_polynomial(a, b, lam_min.lo, lam_max.hi)[2].size - 1 >= MAX_DEGREE
+          or n * (b - a) > max_count * (lam_max.hi - lam_min.lo)):
+        # too narrow for the window filter (at its capped degree it would pass
+        # far more eigenvalues than the window holds), or holding more than
+        # max_count eigenvalues at the mean density: ARPACK on the filter
+        # would crawl; eigenvalues near the centre, each proven by its residual
+        vals, errs, deg = delta_ritz(block, 0.5 * (a + b), 0.5 * (b - a))
+        return vals, errs, None, False, (
+            f"delta filter of degree {deg} at the window's centre; each value proven to "
+            "within its residual; completeness not proven (no factorisation)")
     else:
         X, complete_hint = filtered_ritz_vectors(block, a, b, max_count)
         how = ("Chebyshev-filtered Lanczos; Kahan bound; completeness not "
