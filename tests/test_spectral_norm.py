@@ -182,6 +182,23 @@ def test_matvec_interior_maximum_is_an_honest_bracket():
         res.value
 
 
+def test_matvec_interior_bracket_closes_where_eigenvalues_are_dense():
+    # an Erdős–Rényi graph (mean degree 6, 1 % pinned) with the hump gain, no
+    # counts: the lower end from the delta filter's eigenvalues with the
+    # third-order local bound, the upper end from second-order sups, and no
+    # first-order bound at inexact eigenvalues: a bracket within rtol around
+    # the dense value (with the first-order bounds it was about 4 % wide)
+    from test_spectral_routes import hump_problem
+
+    prob, F = hump_problem(erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1))
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, route="matvec",
+                         progress=False)
+    res = network_norm(ht.ModeFamily(prob, F), spec)
+    _, ref, _ = ht.ModeFamily(prob, F).worst_mode()
+    assert res.kind == "bracket" and res.lower <= ref * (1 + 1e-12) and ref <= res.upper
+    assert res.relative_width <= 1e-6
+
+
 def test_search_windows_one_per_hump_highest_first():
     from hinf_tracking.spectral._humps import search_windows as _search_windows
 

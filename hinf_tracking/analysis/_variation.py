@@ -159,20 +159,20 @@ def second_order_sup(problem, A0, F, r, gains, tol, polish, target=None):
 
 def local_lower_bound(problem, A0, F, omega, r):
     """A lower bound on ``min g(λ)`` over real ``|λ - c| <= r`` from the mode
-    ``A0`` at c and one frequency `omega` (its peak), second order in r.
+    ``A0`` at c and one frequency `omega` (its peak), third order in r.
 
     At the point z of `omega`, with ``H = (zI - A0)⁻¹``, ``P = C H F``,
     ``Q = C̃ H F`` and ``S = C̃ H B̂ω``, Woodbury's identity gives the mode at
-    ``c + δ`` exactly: ``G_{c+δ}(z) = G + δ P S + δ² P Q (I - δQ)⁻¹ S`` with
+    ``c + δ`` exactly, ``G_{c+δ}(z) = G + δ P (I - δQ)⁻¹ S`` with
     ``G = C H B̂ω``.  With (σ, u, w) the top singular triple of G(z),
-    ``g(c + δ) >= σ_max(G_{c+δ}(z)) >= |u* G_{c+δ}(z) w|``, so for ``|δ| <= r``
-    and ``r ‖Q‖ < 1``
+    ``g(c + δ) >= σ_max(G_{c+δ}(z)) >= Re u* G_{c+δ}(z) w``, and for ``r ‖Q‖ < 1``
 
-        g(c + δ) >= σ - r |u* P S w| - r² ‖P‖ ‖Q‖ ‖S‖ / (1 - r ‖Q‖)
+        Re u* G_{c+δ} w >= σ + δ Re t1 + δ² Re t2 - |δ|³ ‖P* u‖ ‖Q‖² ‖S w‖ / (1 - r ‖Q‖)
 
-    (an unstable mode has g = inf, above any bound).  At the top of a hump
-    ``u* P S w`` is g's slope there, near 0, where the first-order bound
-    ``g(c) - r a b / (1 - r d)`` pays the full gains.  The matrices are
+    with ``t1 = u* P S w``, ``t2 = u* P Q S w``; the quadratic is minimised over
+    ``|δ| <= r`` exactly (an unstable mode has g = inf, above any bound).  At
+    the top of a hump t1 is g's slope there, near 0, where the first-order
+    bound ``g(c) - r a b / (1 - r d)`` pays the full gains.  The matrices are
     formed in floating point: the bound subtracts ``64 (n + m) eps cond(zI -
     A0)`` times its terms.  -inf when ``r ‖Q‖ >= 1`` or nothing is finite.
     """
@@ -188,13 +188,18 @@ def local_lower_bound(problem, A0, F, omega, r):
         P, Q = problem.C @ HF, problem.C_tilde @ HF
         S, G = problem.C_tilde @ HB, problem.C @ HB
         U, sv, Wh = np.linalg.svd(G)
-        slope = abs(U[:, 0].conj() @ P @ S @ Wh[0].conj())
+        pu, sw = P.conj().T @ U[:, 0], S @ Wh[0].conj()
+        t1, t2 = (pu.conj() @ sw).real, (pu.conj() @ Q @ sw).real
         nq = np.linalg.norm(Q, 2)
         if not (np.isfinite(cond) and np.isfinite(sv[0]) and r * nq < 1.0):
             return -np.inf
-        rest = r * slope + r * r * np.linalg.norm(P, 2) * nq * np.linalg.norm(S, 2) / (1 - r * nq)
-        allow = 64.0 * (n + G.shape[0] + G.shape[1]) * EPS * cond * (sv[0] + rest)
-    low = float(sv[0] - rest - allow)
+        ends = [r * t1 + r * r * t2, -r * t1 + r * r * t2]
+        if t2 > 0 and abs(t1) < 2 * t2 * r:                 # the vertex is inside
+            ends.append(-t1 * t1 / (4 * t2))
+        cubic = r ** 3 * np.linalg.norm(pu) * nq * nq * np.linalg.norm(sw) / (1 - r * nq)
+        size = sv[0] + r * abs(t1) + r * r * abs(t2) + cubic
+        allow = 64.0 * (n + G.shape[0] + G.shape[1]) * EPS * cond * size
+    low = float(sv[0] + min(ends) - cubic - allow)
     return low if np.isfinite(low) else -np.inf
 
 

@@ -23,16 +23,14 @@ __all__ = ["IntervalSearch", "EXACT_RTOL", "BRACKET_SHARE", "MATVEC_WINDOWS_MAX"
            "SEED_POINTS", "SEED_EIGS", "SEED_TRIES"]
 
 _LEAF = 16          # intervals with at most this many eigenvalues become windows
-#: an interval expected (from the counts known so far) to hold more than this
-#: many eigenvalues is split without a count of its own
+#: an interval expected (from the counts known so far) to hold more than this many
+#: eigenvalues is split without a count of its own
 COUNT_SKIP = 2 * _LEAF
-#: and an interval narrower than this share of the enclosure is counted
-#: rather than split in the hope that the bound excludes it
+#: and one narrower than this share of the enclosure is counted, not split
 SPLIT_MIN_SHARE = 1e-7
 _SAFETY = 1e-9      # relative allowance in every comparison with `best`
-
-#: a value from eigenvalues known to within an error is called exact when the
-#: validated variation of g over that error is at most this (relative)
+#: a value from eigenvalues known to within an error is exact when g's validated
+#: variation over that error is at most this (relative)
 EXACT_RTOL = 1e-9
 
 
@@ -66,7 +64,6 @@ def _variation_from(family, c, v, e):
 #: settled once its variation bound is a quarter of this share of Δ (splitting
 #: it further cannot narrow the bracket below Δ unless eigenvalues are found)
 BRACKET_SHARE = 0.1
-
 
 #: without counts, an interval whose centre has an unstable mode is left in
 #: the bracket (sup inf) once its ends' modes are unstable too, or once it is
@@ -225,6 +222,8 @@ class IntervalSearch:
             high = n_ + self.var_at(v, e, c)
             if high > self.best * (1 + EXACT_RTOL) and c is not None:
                 high = min(high, n_ + self.family.variation_bound(v, e))
+            if high > self.best * (1 + EXACT_RTOL):        # second order (a few norms)
+                high = min(high, self.family.sup_bound(v, e, target=self.best))
             out.append(high)
         return out
 
@@ -479,12 +478,14 @@ class IntervalSearch:
 
         What remains unproven: intervals left on the heap (each bounded by
         its parent's validated sup, which holds on the child), settled
-        intervals and the eigenvalues known only to within an error; the
-        latter make the value a bracket unless that error moves g by at most
-        EXACT_RTOL (validated variation bound).
+        intervals and the eigenvalues known only to within an error (with
+        counts); the latter make the value a bracket unless that error moves
+        g by at most EXACT_RTOL (validated variation bound).
         """
         best = self.best
-        highs = self.settle_highs() + [np.inf] * len(self.unproven_inf)
+        # without counts every window stays in the partition, settled under its sup
+        highs = (self.settle_highs() if self.src.can_count else []) + [np.inf] * len(
+            self.unproven_inf)
         resolved = not highs or max(highs) <= best * (1 + EXACT_RTOL)
         exact = best == np.inf or (self.proven_complete and not self.heap and not self.revisit
                                    and resolved)
