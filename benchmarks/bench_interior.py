@@ -172,7 +172,7 @@ def _kind(a):
     if a["kind"] == "exact":
         return "exact"
     width = (a["upper"] - a["lower"]) / a["lower"] if a["lower"] > 0 else float("inf")
-    return f"bracket [{a['lower']:.6g}, {a['upper']:.6g}], {width:.1e} wide"
+    return f"bracket [{a['lower']:.10g}, {a['upper']:.10g}], {width:.1e} wide"
 
 
 def render(rows, when, where):
@@ -199,7 +199,7 @@ def render(rows, when, where):
             for k, v in pred.items()) if len(pred) > 1 else "— (one route)")
         before = "—" if o is None else (
             f"{o['kind']}" + ("" if o["kind"] == "exact"
-                              else f" [{o['lower']:.6g}, {o['upper']:.6g}]"))
+                              else f" [{o['lower']:.10g}, {o['upper']:.10g}]"))
         ratio = (r["old_s"] / r["auto_s"]) if o is not None else float("nan")
         err = "—" if r["rel_error"] is None else f"{r['rel_error']:.1e}"
         lines.append(

@@ -390,8 +390,8 @@ def _why_inexact(search, max_intervals, upper):
                 "complete or not located well enough")
     if not search.src.can_count and not np.isfinite(upper):
         out += ("; the enclosure holds λ's whose modes are not stable and no count "
-                "can prove them free of eigenvalues (the matvec route's bound for "
-                "λ_min is loose unless the follower graph is bipartite)")
+                "can prove them free of eigenvalues (the matvec route bounds λ_min "
+                "by ρ(|M|), which can lie below it on graphs far from bipartite)")
     if len(search.searched) >= MATVEC_WINDOWS_MAX:
         out += (f"; {MATVEC_WINDOWS_MAX} humps searched by Lanczos windows "
                 "(the limit)")

@@ -61,9 +61,11 @@ Every interval comes with a ``how`` text and a ``rigorous`` flag.
   an M-matrix when D̆ >= 0, which need no count), or, on the matvec route, the Collatz-Wielandt
   bound ``λ_max = ρ(D̆) <= max_i (D̆ y)_i / y_i`` for any positive y (D̆ is
   entrywise nonnegative) and, for λ_min, the bound
-  ``μ_max(M) <= ρ(|M|)`` (again Collatz-Wielandt) together with Gershgorin's
-  theorem.  The λ_min bound from ``ρ(|M|)`` is tight only for bipartite
-  follower graphs.
+  ``μ_max(M) <= ρ(|M|)`` (again Collatz-Wielandt, at the Perron vector of
+  |M|) together with Gershgorin's theorem.  ``ρ(|M|) = μ_max(M)`` for
+  bipartite follower graphs; on Erdős–Rényi graphs, whose top eigenvector of
+  M is localised, it is close (4e-6 in λ at 10⁵ followers), on denser ones
+  less so.
 * An inertia count from computed factors ``P A Pᵀ + E = L D Lᵀ`` without
   pivoting (P a symmetric permutation; E symmetric, since it is defined by
   the computed factors) is the exact count of the perturbed matrix
