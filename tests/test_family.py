@@ -296,3 +296,35 @@ def test_local_lower_bound_is_second_order_at_the_top_of_a_hump():
         assert first < low <= true
         assert g_grid[k] - low < 0.05 * (g_grid[k] - first)
     assert fam.local_lower_bound(grid[k], 1e6, f_grid[k]) == -np.inf   # r ‖Q‖ >= 1
+
+
+def test_local_lower_bound_pays_the_rounding_of_a_badly_scaled_output():
+    # C = [1e-3, 1e8] in rotated coordinates with B̂ω along an eigenvector of Â
+    # that C̃ does not see: g ≡ |C B̂ω| / (1 - μ) is tiny against ‖C‖‖H B̂ω‖, so
+    # the rounding of C H B̂ω is relative to that product, not to σ (a review
+    # found the bound 1.2e-5 above the 60-digit g in 20 of 40 seeds); the
+    # reference: the same stored floats at 60 digits (mpmath)
+    import mpmath as mp
+
+    mp.mp.dps = 60
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        T = np.linalg.qr(rng.standard_normal((2, 2)))[0]
+        A = T @ np.array([[0.6, 1.0], [0.0, -0.3]]) @ T.T
+        prob = ht.TrackingProblem(A, 2, np.eye(2), T @ np.array([[1.0], [0.0]]),
+                                  np.array([[0, 0, 0], [1.0, 0, 1], [0, 1, 0]]),
+                                  np.array([[0.0, 1.0]]) @ T.T,
+                                  np.array([[1e-3, 1e8]]) @ T.T, h=0.5)
+        F = T @ np.array([[0.3], [0.2]])
+        low = ht.ModeFamily(prob, F).local_lower_bound(0.5, 1e-6, 0.0)
+
+        def mat(x):
+            return mp.matrix(np.asarray(x, float).tolist())
+
+        def g_at(lam, w):
+            A0 = mat(prob.leader_A) - (1 - mp.mpf(lam)) * mat(F) * mat(prob.C_tilde)
+            H = mp.inverse(mp.exp(1j * w) * mp.eye(2) - A0)
+            return abs((mat(prob.C) * H * mat(prob.B_hat_w))[0])
+        ws = [mp.pi * k / 40 for k in range(41)]
+        true = min(max(g_at(x, w) for w in ws) for x in (0.5 - 1e-6, 0.5, 0.5 + 1e-6))
+        assert low <= true

@@ -111,25 +111,25 @@ def test_random_geometric_graph_agrees_with_dense(rgg):
     assert len(res.routes) == 2 and res.prediction_seconds > 0
 
 
-def test_small_expander_with_an_interior_peak_takes_the_dense_route():
-    # mean degree 10: the factor would exceed flop_budget, so the oracle is on
-    # the matvec route, which cannot be exact for an interior hump; the
-    # prediction sends it to the dense route instead of a bracket
+def test_small_expander_with_an_interior_peak_takes_the_cheap_route():
+    # mean degree 10: the factor exceeds flop_budget, so the oracle is on the
+    # matvec route, which cannot be exact for an interior hump (predicted inf);
+    # the planner weighs the dense route and the kept factorisation and runs
+    # the cheaper (the predictions are timings of this machine: assert the
+    # rule, not which one wins), and the answer is exact
     prob, F = hump_problem(erdos_renyi_adjacency(3050, 10.0, 0.01, seed=3))
     assert prob.spectrum.route == "matvec"
     res = network_norm(ht.ModeFamily(prob, F))
     costs = {r.route: r for r in res.routes}
-    assert res.route == "dense" and res.exact
     assert costs["matvec"].predicted == math.inf and math.isnan(costs["matvec"].actual)
-    assert np.isfinite(costs["dense"].predicted) and costs["dense"].actual > 0
+    assert np.isfinite(costs["dense"].predicted) and np.isfinite(costs["factor"].predicted)
+    first = min(("dense", "factor"), key=lambda r: costs[r].predicted)
+    assert costs[first].actual > 0 and res.route in (first, "dense") and res.exact
     lam, ref, _ = ht.ModeFamily(prob, F).worst_mode()
     ev = prob.eigenvalues
     assert ev[0] < lam < ev[-1]
     assert res.value == pytest.approx(ref, rel=1e-9)
-    assert "dense route" in repr(res) and "matvec: predicted inf" in repr(res)
-    # the kept factorisation was weighed too, and predicted dearer
-    assert costs["factor"].predicted >= costs["dense"].predicted
-    assert math.isnan(costs["factor"].actual)
+    assert "matvec: predicted inf" in repr(res)
 
 
 def test_a_factorisable_matvec_block_gives_the_planner_a_factor_route(monkeypatch):

@@ -348,3 +348,27 @@ def test_rayleigh_quotient_lower_bound_holds_in_exact_arithmetic():
     rq = sum(a * b for a, b in zip(yf, Dy)) / sum(a * a for a in yf)
     assert Fraction(bound) <= rq
     assert float(rq) - bound < 1e-14            # and it is tight
+
+
+@pytest.mark.parametrize("n, h, pin", [(60, 0.2, 1.0), (40, 0.7, 2.5), (33, 0.05, 1.0)])
+def test_matvec_ends_hold_a_regular_bipartite_spectrum_exactly(n, h, pin):
+    # K_{n,n}, every follower pinned: Gershgorin's bounds are attained
+    # (λ = d ∓ n a exactly for the stored floats), so they must carry their own
+    # rounding (a review found both ends 1e-16 inside the spectrum)
+    from fractions import Fraction
+
+    rows = [1 + i for i in range(n) for _ in range(n)] + [1 + n + j for j in range(n)
+                                                         for _ in range(n)]
+    cols = [1 + n + j for _ in range(n) for j in range(n)] + [1 + i for _ in range(n)
+                                                             for i in range(n)]
+    rows += list(range(1, 2 * n + 1))
+    cols += [0] * (2 * n)
+    vals = [1.0] * (2 * n * n) + [pin] * (2 * n)
+    adj = sp.csr_matrix((vals, (rows, cols)), shape=(2 * n + 1, 2 * n + 1))
+    D = topology.d_breve(adj, h)
+    kappa = topology.kappa0(adj) + h
+    d, a = float(D.diagonal()[0]), float(D[0, n])
+    spec = BreveSpectrum(D, kappa, progress=False, dense_max=3, route="matvec")
+    lo, hi = spec.extremes()
+    assert Fraction(lo.lo) <= Fraction(d) - n * Fraction(a)
+    assert Fraction(hi.hi) >= Fraction(d) + n * Fraction(a)

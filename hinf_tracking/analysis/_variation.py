@@ -167,14 +167,16 @@ def local_lower_bound(problem, A0, F, omega, r):
     ``G = C H B̂ω``.  With (σ, u, w) the top singular triple of G(z),
     ``g(c + δ) >= σ_max(G_{c+δ}(z)) >= Re u* G_{c+δ}(z) w``, and for ``r ‖Q‖ < 1``
 
-        Re u* G_{c+δ} w >= σ + δ Re t1 + δ² Re t2 - |δ|³ ‖P* u‖ ‖Q‖² ‖S w‖ / (1 - r ‖Q‖)
+        Re u* G_{c+δ} w >= σ + δ Re t1 + δ² Re t2
+                           - |δ|³ ‖P* u‖ ‖Q‖² ‖S w‖ / (1 - r ‖Q‖)
 
     with ``t1 = u* P S w``, ``t2 = u* P Q S w``; the quadratic is minimised over
     ``|δ| <= r`` exactly (an unstable mode has g = inf, above any bound).  At
     the top of a hump t1 is g's slope there, near 0, where the first-order
     bound ``g(c) - r a b / (1 - r d)`` pays the full gains.  The matrices are
     formed in floating point: the bound subtracts ``64 (n + m) eps cond(zI -
-    A0)`` times its terms.  -inf when ``r ‖Q‖ >= 1`` or nothing is finite.
+    A0)`` times the norms of the factors of its terms (``‖C‖ ‖HB̂ω‖`` for G,
+    ...).  -inf when ``r ‖Q‖ >= 1`` or nothing is finite.
     """
     discrete = is_discrete_dt(problem.dt)
     z = np.exp(1j * omega * as_dt_value(problem.dt)) if discrete else 1j * omega
@@ -197,7 +199,14 @@ def local_lower_bound(problem, A0, F, omega, r):
         if t2 > 0 and abs(t1) < 2 * t2 * r:                 # the vertex is inside
             ends.append(-t1 * t1 / (4 * t2))
         cubic = r ** 3 * np.linalg.norm(pu) * nq * nq * np.linalg.norm(sw) / (1 - r * nq)
-        size = sv[0] + r * abs(t1) + r * r * abs(t2) + cubic
+        # rounding: each product is accurate relative to the norms of its
+        # factors, not to its value (a badly scaled C: ‖C‖‖HB‖ >> σ)
+        c_hb = np.linalg.norm(problem.C, 2) * np.linalg.norm(HB, 2)
+        ct_hf = np.linalg.norm(problem.C_tilde, 2) * np.linalg.norm(HF, 2)
+        ct_hb = np.linalg.norm(problem.C_tilde, 2) * np.linalg.norm(HB, 2)
+        c_hf = np.linalg.norm(problem.C, 2) * np.linalg.norm(HF, 2)
+        size = (c_hb + r * c_hf * ct_hb * (1.0 + r * ct_hf) + cubic
+                + r ** 3 * c_hf * ct_hf ** 2 * ct_hb / (1 - r * nq))
         allow = 64.0 * (n + G.shape[0] + G.shape[1]) * EPS * cond * size
     low = float(sv[0] + min(ends) - cubic - allow)
     return low if np.isfinite(low) else -np.inf

@@ -426,8 +426,9 @@ class ModeFamily:
 
     def local_lower_bound(self, c, r, omega):
         """Validated lower bound on ``g(λ)`` over real ``|λ - c| <= r`` from the
-        mode at c at one frequency `omega` (its peak): second order in r, no
-        norm (``_variation.local_lower_bound``); -inf when not proven."""
+        mode at c at one frequency `omega` (its peak): exact to second order
+        in r with a third-order remainder, no norm
+        (``_variation.local_lower_bound``); -inf when not proven."""
         return local_lower_bound(self._problem, np.real(self.matrix(c)), self._F,
                                  float(omega), float(r))
 

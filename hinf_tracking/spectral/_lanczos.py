@@ -99,13 +99,18 @@ def inf_norm(mat):
 
 
 def gershgorin(mat):
-    """(min_i a_ii - r_i, max_i a_ii + r_i) of a symmetric block."""
+    """(min_i a_ii - r_i, max_i a_ii + r_i) of a symmetric block, widened by
+    the rounding of the row sums and of the subtraction (``γ_{row+2} (|a_ii| +
+    r_i)``: on a regular graph the bound is attained)."""
     diag = np.asarray(mat.diagonal()).ravel()
     if sp.issparse(mat):
         radius = np.asarray(abs(mat).sum(axis=1)).ravel() - np.abs(diag)
+        row = int(np.max(np.diff(sp.csr_matrix(mat).indptr))) if mat.shape[0] else 0
     else:
         radius = np.sum(np.abs(mat), axis=1) - np.abs(diag)
-    return float(np.min(diag - radius)), float(np.max(diag + radius))
+        row = mat.shape[1]
+    slack = higham_gamma(row + 3) * (np.abs(diag) + np.abs(radius))
+    return float(np.min(diag - radius - slack)), float(np.max(diag + radius + slack))
 
 
 def rcm_envelope(mat):

@@ -64,7 +64,8 @@ class _OracleSpectrum:
         # completeness is provable by counts
         self.pad_top = 0.5 * gap.lo
         self.pad_low = 0.5 * max(lo.width, 1e-9 * max(1.0, abs(lo.value)))
-        err_lo = max(lo.hi - lo.value, lo.value - lo.lo)
+        # (the differences are rounded: one eps of the value more)
+        err_lo = max(lo.hi - lo.value, lo.value - lo.lo) + _EPS * max(1.0, abs(lo.value))
         # without counts λ_max is taken at the middle of its enclosure, with
         # half its width as the error (the Ritz value can sit near one end:
         # the Rayleigh bound below is much tighter than Collatz-Wielandt above)
@@ -77,7 +78,7 @@ class _OracleSpectrum:
             err_mid = max(self.hi - mid, mid - bottom) + _EPS
             if err_mid < max(gap.hi - gap.value, gap.value - gap.lo):
                 return self.lo, self.hi, float(lo.value), mid, float(err_lo), err_mid
-        err_hi = max(gap.hi - gap.value, gap.value - gap.lo)
+        err_hi = max(gap.hi - gap.value, gap.value - gap.lo) + _EPS
         return self.lo, self.hi, float(lo.value), float(lam_max), float(err_lo), float(err_hi)
 
     def _inertia(self, x):
