@@ -62,7 +62,7 @@ Every interval comes with a ``how`` text and a ``rigorous`` flag.
   bound ``λ_max = ρ(D̆) <= max_i (D̆ y)_i / y_i`` for any positive y (D̆ is
   entrywise nonnegative) and, for λ_min, the bound
   ``μ_max(M) <= ρ(|M|)`` (again Collatz-Wielandt, at the Perron vector of
-  |M|) together with Gershgorin's theorem.  ``ρ(|M|) = μ_max(M)`` for
+  ``|M|``) together with Gershgorin's theorem.  ``ρ(|M|) = μ_max(M)`` for
   bipartite follower graphs; on Erdős–Rényi graphs, whose top eigenvector of
   M is localised, it is close (4e-6 in λ at 10⁵ followers), on denser ones
   less so.
