@@ -82,10 +82,12 @@ def _check_factorisation(M, k, s):
     margin = float(np.max(_bound_rows(tl)))
     if np.min(np.abs(ev)) > margin:
         assert np.sum(d < 0) == np.sum(ev < 0)
-    # the backward error of the computed factors is within the bound, row by row
-    Ll = L.astype(np.longdouble)
-    E = (Ll * d.astype(np.longdouble)) @ Ll.T - A.astype(np.longdouble)
-    assert np.all(np.abs(E).sum(axis=1).astype(float) <= _bound_rows(tl) * 1.0001 + 1e-300)
+    # the backward error of the computed factors is within the bound, row by
+    # row (in long double: O(n³) without BLAS, so on small matrices only)
+    if n <= 500:
+        Ll = L.astype(np.longdouble)
+        E = (Ll * d.astype(np.longdouble)) @ Ll.T - A.astype(np.longdouble)
+        assert np.all(np.abs(E).sum(axis=1).astype(float) <= _bound_rows(tl) * 1.0001 + 1e-300)
     # solves
     b = np.random.default_rng(1).standard_normal((n, 2))
     x = tl.solve(b)
@@ -212,7 +214,7 @@ def test_a_matvec_block_keeps_its_factorisation_for_the_planner():
 def test_a_diagonal_entry_that_is_exactly_zero_is_kept():
     # D̆_jj = 1 makes M_jj = 0, which sparse arithmetic drops (found by a review:
     # TailLdl raised ValueError while CHOLMOD's Ldl counted correctly)
-    adj = graphs.erdos_renyi_adjacency(1500, 6.0, 0.01, seed=1)
+    adj = graphs.erdos_renyi_adjacency(400, 6.0, 0.01, seed=1)
     M = _m_of(adj).tolil()
     j = 11
     M[j, :] = 0.0
@@ -222,10 +224,9 @@ def test_a_diagonal_entry_that_is_exactly_zero_is_kept():
     M = sp.csr_matrix(M)
     M.eliminate_zeros()
     assert M[j, j] == 0.0 and M.diagonal().size == M.shape[0]
-    ldl = Ldl(M)
-    k = dense_tail(ldl.counts)
-    for s in (0.37 * 21.0, -0.01):
-        _check_factorisation(M, k, s)
+    for k in (M.shape[0] - 150, dense_tail(Ldl(M).counts)):
+        for s in (0.37 * 21.0, -0.01):
+            _check_factorisation(M, k, s)
 
 
 def test_a_matrix_symmetric_to_rounding_is_read_from_its_lower_triangle():
