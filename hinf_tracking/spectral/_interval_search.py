@@ -281,11 +281,11 @@ class IntervalSearch:
                 return
         g_c, var, source = self._sup(a, b, parent)
         sup = g_c + var                            # validated sup of g on [a, b]
-        if not sup * (1 + _SAFETY) < self.best_low \
-                and g_c < self.best_low * (1 + EXACT_RTOL):
-            # the first-order bound does not exclude the interval, though g(c)
-            # is below what is proven: the second-order bound may (near a
-            # resonance it is 10-10⁴ times sharper)
+        tight = not sup * (1 + _SAFETY) < self.best_low \
+            and g_c < self.best_low * (1 + EXACT_RTOL)
+        if tight:
+            # the first-order bound does not exclude the interval, though g(c) is below
+            # what is proven: the second-order one may (10-10⁴ times sharper near a resonance)
             sup = min(sup, self._tight_sup(a, b))
             var = sup - g_c
         if np.isfinite(sup) and sup * (1 + _SAFETY) < self.best_low:
@@ -308,8 +308,8 @@ class IntervalSearch:
             if count == 0:
                 self.excluded.append((a, b))
                 return
-        if count is None and g_c >= self.best_low and np.isfinite(var) and var > 0.25 * max(
-                self.rtol * g_c, BRACKET_SHARE * (g_c - self.best_low)):
+        if count is None and not tight and g_c >= self.best_low and np.isfinite(var) \
+                and var > 0.25 * max(self.rtol * g_c, BRACKET_SHARE * (g_c - self.best_low)):
             # no counts, above the lower end: the second-order bound, before any split
             sup = min(sup, self._tight_sup(a, b))
             var = sup - g_c

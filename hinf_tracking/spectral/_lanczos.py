@@ -100,7 +100,7 @@ def inf_norm(mat):
 
 def gershgorin(mat):
     """(min_i a_ii - r_i, max_i a_ii + r_i) of a symmetric block, widened by
-    the rounding of the row sums and of the subtraction (``γ_{row+2} (|a_ii| +
+    the rounding of the row sums and of the subtraction (``γ_{row+3} (|a_ii| +
     r_i)``: on a regular graph the bound is attained)."""
     diag = np.asarray(mat.diagonal()).ravel()
     if sp.issparse(mat):

@@ -137,6 +137,15 @@ def _divide_columns(mat, d):
     return out
 
 
+def _level(H):
+    """``(I, R)``: the columns of the current head H whose rows hold nothing
+    left of the diagonal (eliminated now) and the others."""
+    H.sort_indices()
+    low = sp.tril(H, k=-1, format="csr")
+    mask = np.diff(low.indptr) == 0
+    return np.flatnonzero(mask), np.flatnonzero(~mask)
+
+
 def eliminate_head(A, k):
     """The head of ``A = P (M - sI) Pᵀ`` (CSR) by levels (module docstring).
 
@@ -153,10 +162,7 @@ def eliminate_head(A, k):
     d_head = np.empty(k)
     levels, lts, ws = [], [], []
     while alive.size:
-        H.sort_indices()
-        low = sp.tril(H, k=-1, format="csr")
-        mask = np.diff(low.indptr) == 0
-        I, R = np.flatnonzero(mask), np.flatnonzero(~mask)
+        I, R = _level(H)
         d = H.diagonal()[I]
         if not np.all(d != 0.0) or not np.all(np.isfinite(d)):
             return None, d_head, None
@@ -206,10 +212,7 @@ def count_levels(A, k, limit):
         levels += 1
         if levels > limit:
             break
-        H.sort_indices()
-        low = sp.tril(H, k=-1, format="csr")
-        mask = np.diff(low.indptr) == 0
-        I, R = np.flatnonzero(mask), np.flatnonzero(~mask)
+        I, R = _level(H)
         H_R = H[R]
         H_RI = H_R[:, I]
         H = (H_R[:, R] + H_RI @ H_RI.T).tocsr()
@@ -231,8 +234,8 @@ class TailLdl:
         First column of the dense tail (:func:`dense_tail`).
 
     Attributes ``n``, ``order``, ``nnz``, ``flops`` and ``shift`` and the methods
-    ``factor``, ``solve`` and ``factors`` are those of ``Ldl``; ``head_flops``
-    and ``tail_flops`` split ``flops`` at k.
+    ``factor``, ``solve`` and ``factors`` are those of ``Ldl``; ``tail_flops`` is
+    the share of ``flops`` from column k on.
     """
 
     def __init__(self, M, symbolic, k):
@@ -240,8 +243,7 @@ class TailLdl:
         self.order = "AMD"
         self.how = "the head by levels, the dense tail by BLAS-3 LDLᵀ"
         self.nnz, self.flops = symbolic.nnz, symbolic.flops
-        sq = symbolic.counts.astype(float) ** 2
-        self.head_flops, self.tail_flops = float(np.sum(sq[:k])), float(np.sum(sq[k:]))
+        self.tail_flops = float(np.sum(symbolic.counts[k:].astype(float) ** 2))
         self.perm = symbolic.perm
         # the lower triangle of M, as CHOLMOD reads it, mirrored (D̆ may be
         # symmetric only to rounding), with every diagonal entry stored (an

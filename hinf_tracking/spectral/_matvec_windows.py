@@ -33,6 +33,15 @@ def grown(k, max_count, n):
     return min(2 * k, max_count, n - 2)
 
 
+def jackson(deg):
+    """Jackson's damping factors ``g_0 .. g_deg`` of a Chebyshev series of degree
+    `deg` (they keep the truncated series free of Gibbs oscillations)."""
+    jj = np.arange(deg + 1)
+    alpha = np.pi / (deg + 2)
+    return ((1 - jj / (deg + 2)) * np.sin(alpha) * np.cos(jj * alpha)
+            + np.cos(alpha) * np.sin(jj * alpha) / (deg + 2)) / np.sin(alpha)
+
+
 def window_polynomial(a, b, lo, hi):
     """A Chebyshev-Jackson approximation of the indicator of ``[a, b]`` on ``[lo, hi]``.
 
@@ -61,10 +70,7 @@ def window_polynomial(a, b, lo, hi):
     coef = np.empty(deg + 1)
     coef[0] = width / np.pi
     coef[1:] = 2.0 * (np.sin(j * np.arccos(ta)) - np.sin(j * np.arccos(tb))) / (j * np.pi)
-    alpha = np.pi / (deg + 2)                          # Jackson damping
-    jj = np.arange(deg + 1)
-    coef *= ((1 - jj / (deg + 2)) * np.sin(alpha) * np.cos(jj * alpha)
-             + np.cos(alpha) * np.sin(jj * alpha) / (deg + 2)) / np.sin(alpha)
+    coef *= jackson(deg)
     grid = np.cos(np.linspace(np.arccos(tb), np.arccos(ta), 400))
     p_min = float(np.min(np.polynomial.chebyshev.chebval(grid, coef)))
     return centre, half, coef, p_min
@@ -95,11 +101,7 @@ def delta_ritz(block, sigma, radius):
     theta = np.arccos(t0)
     width = radius / (half * max(np.sin(theta), 1e-3))      # in θ
     deg = int(min(MAX_DELTA_DEGREE, max(50, np.ceil(2.0 * np.pi / max(width, 1e-12)))))
-    jj = np.arange(deg + 1)
-    alpha = np.pi / (deg + 2)                               # Jackson damping
-    damp = ((1 - jj / (deg + 2)) * np.sin(alpha) * np.cos(jj * alpha)
-            + np.cos(alpha) * np.sin(jj * alpha) / (deg + 2)) / np.sin(alpha)
-    coef = damp * np.cos(jj * theta)
+    coef = jackson(deg) * np.cos(np.arange(deg + 1) * theta)
     coef[0] *= 0.5
     D = block.D
     X = np.random.default_rng(SEED).standard_normal((n, DELTA_VECTORS))

@@ -320,7 +320,7 @@ def _sparse_cost(problem, spec, const, t_mode, interior):
             float(blk.envelope or blk.size) * float(blk.bandwidth or 1))
         tail = blk.tail_flops or 0.0
         flops += work
-        per += (work - tail) * const["flop"] + (dense_tail_seconds(tail, const) if tail else 0.0)
+        per += (work - tail) * const["flop"] + dense_tail_seconds(tail, const)
     return (n_norms * t_mode + counts * per,
             f"{counts:.0f} factorisations x {per:.2g} s ({flops:.3g} flops) + "
             f"{n_norms:.0f} modes x {t_mode:.2g} s")
