@@ -17,6 +17,7 @@ from . import digraphs
 from . import disk
 from . import links
 from . import norm
+from . import platoon
 from . import stability
 from . import tune
 from .auto import *  # noqa: F401,F403
@@ -26,8 +27,10 @@ from .digraphs import *  # noqa: F401,F403
 from .disk import *  # noqa: F401,F403
 from .links import *  # noqa: F401,F403
 from .norm import *  # noqa: F401,F403
+from .platoon import *  # noqa: F401,F403
 from .stability import *  # noqa: F401,F403
 from .tune import *  # noqa: F401,F403
 
-_MODULES = (auto, certificate, design, digraphs, disk, links, norm, stability, tune)
+_MODULES = (auto, certificate, design, digraphs, disk, links, norm, platoon, stability,
+            tune)
 __all__ = list(dict.fromkeys(name for module in _MODULES for name in module.__all__))

@@ -20,7 +20,13 @@ stacked system (13) itself is measured:
   :mod:`hinf_tracking.directed.disk` (a proof, but conservative).  The result
   is "exact" when the ends meet within `rtol`; otherwise an honest bracket.
 
-"auto" takes the direct route up to :data:`MAX_DIRECT_STATES` states: above
+* ``route="platoon"``: an equal-weight predecessor-following platoon (one
+  Jordan block in D̆) by its Toeplitz structure, O(N) per frequency and a
+  proven sweep of [0, π] (:mod:`hinf_tracking.directed.platoon`): exact to
+  `rtol` up to 1,000 cars and beyond.
+
+"auto" takes the direct route up to :data:`MAX_DIRECT_STATES` states, then the
+platoon route when it applies; otherwise above
 about 35 followers (105 states) the sparse route with its level-set test was
 faster on the ring and random digraphs of ``benchmarks/bench_directed.py`` (at
 100 followers 0.8-1.2 s against 5-6 s).  A platoon with equal weights is one
@@ -56,7 +62,9 @@ from ..analysis.stacked import stacked_matrices, stacked_state_matrix
 from ..core.problem import as_gain, as_problem
 from ..lti.norms import hinfnorm_abcd
 from ..lti.level_set import level_set_bracket
+from ..exceptions import ParameterError
 from ._sparse_transfer import SparseTransfer, peak_search, sigma_or_nan
+from .platoon import platoon_norm, platoon_structure
 from .stability import directed_stability
 
 __all__ = ["DirectedNorm", "directed_network_norm", "MAX_DIRECT_STATES", "LEVEL_SET_STATES",
@@ -87,7 +95,7 @@ class DirectedNorm:
         the sparse route; ``upper`` is inf without a certificate.
     fpeak : float
         Frequency of the largest value found (rad per time unit).
-    route : {"direct", "sparse"}
+    route : {"direct", "sparse", "platoon"}
     seconds : float
     evaluations : int
         Frequency evaluations (sparse route).
@@ -158,6 +166,27 @@ def _level_set(problem, F, transfer, low, w, rtol):
                              check_stability=False)
 
 
+def _platoon_shape(problem):
+    """``(λ, μ)`` when the platoon route applies (``D̆ = λI + μS``, C̃ one row,
+    B̂ω one column), else None."""
+    if problem.C_tilde.shape[0] != 1 or problem.B_hat_w.shape[1] != 1:
+        return None
+    return platoon_structure(problem.D_breve)
+
+
+def _platoon(problem, F, shape, rtol, t0):
+    """The platoon route (:mod:`hinf_tracking.directed.platoon`)."""
+    stab = directed_stability(problem, F)
+    if stab.stable is False:
+        return _unstable(problem, F, stab, t0)
+    low, upper, w, evaluations, steps = platoon_norm(problem, F, *shape, rtol=rtol)
+    kind = "exact" if upper <= low * (1 + rtol) else "bracket"
+    source = (f"Toeplitz sweep of [0, pi] in {steps} arcs" if np.isfinite(upper)
+              else f"none (the Toeplitz sweep stopped after {steps} arcs)")
+    return DirectedNorm(kind, float(low), float(upper), float(w) / as_dt_value(problem.dt),
+                        "platoon", time.perf_counter() - t0, evaluations, source, stab.how)
+
+
 def _sparse(problem, F, rtol, t0, certify, level_set_states, fallback_states=0):
     """The sparse route; None (for the direct route) when the level-set test does
     not apply and the network has at most `fallback_states` states."""
@@ -216,9 +245,12 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
         Directed or undirected follower graph (for an undirected one,
         :meth:`NetworkClosedLoop.hinfnorm` is faster: Theorem 1).
     F : array_like, shape (n*m0, m_y)
-    route : {"auto", "direct", "sparse"}, optional
-        "auto": "direct" up to `max_direct_states` network states, else
-        "sparse", and "direct" again on at most
+    route : {"auto", "direct", "sparse", "platoon"}, optional
+        "platoon": the Toeplitz route of :mod:`hinf_tracking.directed.platoon`
+        (an equal-weight predecessor-following platoon, C̃ with one row and B̂ω
+        with one column; ParameterError otherwise).  "auto": "direct" up to
+        `max_direct_states` network states, else "platoon" when it applies,
+        else "sparse", and "direct" again on at most
         :data:`DIRECT_FALLBACK_STATES` states when the level-set test does not
         apply or leaves a bracket (module docstring).
     rtol : float, optional
@@ -261,7 +293,7 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
     """
     problem = as_problem(problem)
     F = as_gain(F, problem)
-    as_str_choice(route, "route", ("auto", "direct", "sparse"))
+    as_str_choice(route, "route", ("auto", "direct", "sparse", "platoon"))
     rtol = as_tol(rtol, "rtol")
     tol = as_tol(tol)
     max_direct_states = as_positive_int(max_direct_states, "max_direct_states")
@@ -270,6 +302,14 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
     states = problem.n_followers * problem.order
     if route == "direct" or (route == "auto" and states <= max_direct_states):
         return _direct(problem, F, tol, t0)
+    shape = _platoon_shape(problem) if route in ("auto", "platoon") else None
+    if shape is not None:
+        return _platoon(problem, F, shape, rtol, t0)
+    if route == "platoon":
+        raise ParameterError("route='platoon' needs D_breve = lam I + mu S (an equal-weight "
+                             "predecessor-following platoon), C_tilde with one row and "
+                             "B_hat_w with one column; got another graph or shape "
+                             "(use route='auto' or 'sparse')")
     fallback = DIRECT_FALLBACK_STATES if route == "auto" else 0
     res = _sparse(problem, F, rtol, t0, bool(certify), level_set_states, fallback)
     if res is None or (res.kind == "bracket" and states <= fallback):

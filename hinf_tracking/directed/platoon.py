@@ -1,0 +1,281 @@
+"""The exact network norm of a platoon with equal weights, from its Toeplitz structure.
+
+A predecessor-following platoon with equal weights has ``D̆ = λI + μS`` (S the
+down-shift: car i hears car i - 1, car 1 the leader; one Jordan block of order
+N).  With ``A_c = Â - (1 - λ)FC̃`` (every mode's matrix) and, at ``z = e^{jω}``,
+``G = (zI - A_c)⁻¹``, the Neumann series of ``zI - I⊗A_c - μS⊗FC̃`` ends after N
+terms; when C̃ has one row and B̂ω one column,
+
+    T(z) = I⊗P + Σ_{k=1}^{N-1} μ u^{k-1} S^k ⊗ q r,
+    P = C G B̂ω,  q = C G F,  r = C̃ G B̂ω,  u = μ C̃ G F  (the link transfer).
+
+With ``u = ρ e^{jφ}`` the unitary ``diag(e^{-jkφ})`` removes the phase of u, so
+σ_max(T(z)) = ‖T̃‖ for ``T̃ = I⊗P + K_ρ⊗W``, ``W = μ e^{-jφ} q r`` and the real
+Toeplitz ``K_ρ = Σ ρ^{k-1} S^k``; and, completing the square in ``T̃ᴴT̃``,
+
+    σ_max(T(z))² = c ‖K_ρ + ζ I‖² + ‖P‖² - |WᴴP|²/c,  c = ‖W‖²,  ζ = WᴴP / c.
+
+Every frequency costs O(N) (a first-order recursion per product with K_ρ):
+
+* **lower end**: a grid, the largest values refined (Brent); every value is a
+  Rayleigh quotient ``‖T̃ v‖`` (a lower bound);
+* **upper end**: a sweep of [0, π] by arcs ``[a, b]``.  ``t ↦ ‖T̃₀ + t T̃₁‖``
+  (T̃ linearised at the arc's centre) is convex, so on the arc
+  ``‖T̃(ω)‖ <= max(‖T̃(a)‖, ‖T̃(b)‖) + 2R`` with R the Taylor remainder
+  ``(δ²/2) sup ‖T̃''‖`` of :mod:`hinf_tracking.directed._platoon_bounds`.  The
+  ends are proven below ``γ - 2R``, ``γ = lower (1 + rtol)``: by
+  ``‖K_ρ + ζI‖ <= |ζ| + Σρ^k`` when that is enough, else by a Cholesky
+  factorisation of ``m²I - (K_ρ+ζI)ᴴ(K_ρ+ζI)`` (entries in closed form,
+  O(N²); factorisation O(N³), with the rounding of the entries and Demmel's
+  allowance for the factorisation).  A second-order bound matters: near the
+  peak a first-order (Lipschitz) one needed 10⁴ arcs at 10 cars; this needs
+  100-150 at 10 to 1,000 cars.
+
+The platoon's norm grows as ρ_max^N (4 % per car with the paper's leader and
+printed F); the level-set pencil of the stacked system is too ill-conditioned
+for it above about 30 cars (:mod:`hinf_tracking.directed.norm`), this route is
+not.  The 3 × 3 local quantities are computed with G refined in long double
+(two Newton-Schulz steps; the residual bounds G's error), and that error is
+carried into the bounds.
+"""
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse.linalg as spla
+from scipy.optimize import minimize_scalar
+from scipy.signal import lfilter
+
+from ._platoon_bounds import k_bound, remainder, rounding
+
+__all__ = ["platoon_structure", "PlatoonTransfer", "platoon_norm", "PLATOON_DENSE_MAX"]
+
+#: largest platoon proven by the Cholesky test (O(N³) per test); above, only the
+#: cheap bound |ζ| + Σρ^k is used (the upper end may then stay a bracket)
+PLATOON_DENSE_MAX = 3000
+#: sweep steps before the upper end is given up (inf)
+MAX_STEPS = 20000
+_EPS = np.finfo(float).eps
+_EPS_LD = float(np.finfo(np.longdouble).eps)
+_GRID = 160
+
+
+def platoon_structure(D):
+    """``(λ, μ)`` when ``D = λI + μS`` exactly (μ != 0, N >= 2), else None."""
+    D = D.toarray() if hasattr(D, "toarray") else np.asarray(D, dtype=float)
+    n = D.shape[0]
+    if n < 2:
+        return None
+    lam, mu = float(D[0, 0]), float(D[1, 0])
+    expect = lam * np.eye(n) + mu * np.eye(n, k=-1)
+    return (lam, mu) if mu > 0 and np.array_equal(D, expect) else None
+
+
+def _partial_fractions(A, pairs):
+    """Poles of ``(zI - A)⁻¹`` and, for each ``(name, (L, R))``, the norms of the
+    residues of ``L (zI - A)⁻¹ R`` (inflated by 1e-6 for rounding); ``{}`` when A
+    is not safely diagonalisable (eigenvector condition above 1e6)."""
+    lam, V = np.linalg.eig(A)
+    if np.linalg.cond(V) > 1e6:
+        return lam, {}
+    Vi = np.linalg.inv(V)
+    res = {name: np.array([np.linalg.norm(np.outer(L @ V[:, i], Vi[i] @ R), 2)
+                           for i in range(len(lam))]) * (1 + 1e-6) for name, (L, R) in pairs}
+    return lam, res
+
+
+class PlatoonTransfer:
+    """σ_max(T(e^{jω})) of an equal-weight platoon and proven bounds on it (module docstring).
+
+    Parameters
+    ----------
+    problem : TrackingProblem
+        ``D̆ = λI + μS``, C̃ with one row, B̂ω with one column.
+    F : ndarray, shape (order, 1)
+    lam, mu : float
+        From :func:`platoon_structure`.
+    """
+
+    def __init__(self, problem, F, lam, mu):
+        self.n = int(problem.n_followers)
+        self.mu = float(mu)
+        self.A_c = problem.leader_A - (1.0 - lam) * F @ problem.C_tilde
+        self.B, self.C, self.Ct, self.F = problem.B_hat_w, problem.C, problem.C_tilde, F
+        self.poles, self.residues = _partial_fractions(self.A_c, (
+            ("P", (self.C, self.B)), ("q", (self.C, self.F)), ("r", (self.Ct, self.B)),
+            ("u", (self.mu * self.Ct, self.F))))
+        self.evaluations = 0
+        self._v = None
+        self._k = np.arange(self.n - 1, dtype=float)
+
+    def local(self, w):
+        """The 3 × 3 quantities at ``e^{jw}`` (a dict), G refined in long double."""
+        z = np.exp(1j * w)
+        n = self.A_c.shape[0]
+        R = z * np.eye(n) - self.A_c
+        sv = np.linalg.svd(R, compute_uv=False)
+        g, cond = 1.0 / sv[-1], sv[0] / sv[-1]
+        Rl, Gl, eye = R.astype(np.clongdouble), np.linalg.inv(R).astype(np.clongdouble), \
+            np.eye(n, dtype=np.clongdouble)
+        for _ in range(2):                              # Newton-Schulz steps
+            Gl = Gl + Gl @ (eye - Rl @ Gl)
+        resid = float(np.abs(eye - Rl @ Gl).sum(axis=1).max()) + 8 * _EPS_LD * cond
+        G = Gl.astype(complex)
+        loc = {"w": w, "z": z, "g": g, "dist": np.abs(z - self.poles)}
+        for name, (L, Rt) in (("P", (self.C, self.B)), ("q", (self.C, self.F)),
+                              ("r", (self.Ct, self.B)), ("u", (self.mu * self.Ct, self.F))):
+            X = (L.astype(np.clongdouble) @ Gl @ Rt.astype(np.clongdouble))[:, 0]
+            loc[name] = X.astype(complex)
+            loc[name + "L"] = np.linalg.norm(L @ G, 2)
+            loc[name + "R"] = np.linalg.norm(G @ Rt, 2)
+            loc[name + "'"] = np.linalg.norm(L @ G @ G @ Rt, 2)
+            loc[name + "''"] = np.linalg.norm(L @ G @ G @ G @ Rt, 2)
+            loc[name + "~"] = (np.linalg.norm(L, 2) * np.linalg.norm(Rt, 2) * g * 2 * resid
+                               + 2 * _EPS * np.linalg.norm(loc[name]))
+        u, r = complex(loc["u"][0]), complex(loc["r"][0])
+        rho = abs(u)
+        u_t = -1j * z * complex((self.mu * self.Ct @ G @ G @ self.F)[0, 0])
+        loc["rho'"] = (np.conj(u) * u_t).real / rho if rho > 0 else np.inf
+        W = self.mu * (np.conj(u) / rho if rho > 0 else 1.0) * loc["q"] * r
+        c = float(np.vdot(W, W).real)
+        zeta = complex(np.vdot(W, loc["P"])) / c if c > 0 else 0.0
+        rest = max(float(np.vdot(loc["P"], loc["P"]).real) - c * abs(zeta) ** 2, 0.0)
+        loc.update(rho=rho, W=W, c=c, zeta=zeta, rest=rest)
+        return loc
+
+    def geometric(self, x, order=0):
+        """The ``order``-th derivative of ``Σ_{k<N-1} x^k`` (x >= 0)."""
+        k = self._k[order:]
+        coef = np.ones_like(k)
+        for j in range(order):
+            coef = coef * (k - j)
+        return float(np.sum(coef * x ** (k - order)))
+
+    def _matvec(self, loc, x, scale, adjoint=False):
+        """``(K_ρ + ζI) x / scale`` (or the adjoint), by the recursion of K_ρ."""
+        a = [1.0, -loc["rho"]]
+        if adjoint:
+            y = lfilter([0.0, 1.0], a, x[::-1] / scale)[::-1]
+            return y + np.conj(loc["zeta"]) * x / scale
+        return lfilter([0.0, 1.0], a, x / scale) + loc["zeta"] * x / scale
+
+    def sigma(self, loc):
+        """A Rayleigh quotient of σ_max(T(e^{jω})): a lower bound (Lanczos, tol 1e-12)."""
+        self.evaluations += 1
+        n, scale = self.n, abs(loc["zeta"]) + self.geometric(loc["rho"])
+        op = spla.LinearOperator((n, n), dtype=complex, matvec=lambda x: self._matvec(
+            loc, self._matvec(loc, np.ravel(x), scale), scale, adjoint=True))
+        if n <= 20:
+            H = np.column_stack([op.matvec(e) for e in np.eye(n, dtype=complex)])
+            v = np.linalg.eigh(0.5 * (H + H.conj().T))[1][:, -1]
+        else:
+            v0 = self._v if self._v is not None else np.ones(n, dtype=complex)
+            v = spla.eigsh(op, k=1, which="LA", v0=v0, tol=1e-12, ncv=min(n, 20))[1][:, 0]
+        self._v = v
+        m = np.linalg.norm(self._matvec(loc, v / np.linalg.norm(v), scale)) * scale
+        return float(np.hypot(np.sqrt(loc["c"]) * m, np.sqrt(loc["rest"])))
+
+    def cheap(self, loc):
+        """A proven bound on σ_max(T(e^{jω})) by ``‖K_ρ + ζI‖ <= |ζ| + Σρ^k`` (O(N))."""
+        m = abs(loc["zeta"]) + self.geometric(loc["rho"])
+        return float(np.hypot(np.sqrt(loc["c"]) * m, np.sqrt(loc["rest"])) * (1 + 8 * _EPS))
+
+    def proves(self, loc, tau):
+        """True when ``σ_max <= τ`` is proven for the computed quantities of `loc`:
+        the cheap bound, else a Cholesky factorisation (module docstring)."""
+        m2 = (tau * tau - loc["rest"]) / loc["c"] if loc["c"] > 0 else np.inf
+        if m2 <= 0:
+            return False
+        if self.cheap(loc) <= tau:
+            return True
+        if self.n > PLATOON_DENSE_MAX:
+            return False
+        H, size = self._gram(loc)
+        H, n = H / m2, self.n
+        if not np.all(np.isfinite(H)):
+            return False
+        spread = (n + 8) * _EPS * size / m2 + 4.0 * (n + 2) * n * _EPS
+        try:
+            sla.cholesky((1.0 - spread) * np.eye(n) - H, lower=True, check_finite=False)
+        except np.linalg.LinAlgError:
+            return False
+        return True
+
+    def _gram(self, loc):
+        """``(K_ρ + ζI)ᴴ(K_ρ + ζI)`` in closed form ((KᵀK)_ij = ρ^|i-j| Σ_{m<N-1-max(i,j)}
+        ρ^2m), and the largest row sum of the moduli of its terms (the rounding scale)."""
+        n, rho, zeta = self.n, loc["rho"], loc["zeta"]
+        i = np.arange(n)
+        tails = np.concatenate([np.cumsum(rho ** (2.0 * np.arange(n - 1)))[::-1], [0.0]])
+        big = np.maximum.outer(i, i)
+        gap = np.abs(np.subtract.outer(i, i)).astype(float)
+        KtK = rho ** gap * tails[big]
+        low = np.subtract.outer(i, i) - 1.0                # K_ij = ρ^{i-j-1}, i > j
+        K = np.where(low >= 0, rho ** np.maximum(low, 0.0), 0.0)
+        size = KtK.sum(axis=1) + abs(zeta) * (K.sum(axis=0) + K.sum(axis=1)) + abs(zeta) ** 2
+        return KtK + np.conj(zeta) * K.T + zeta * K + abs(zeta) ** 2 * np.eye(n), size.max()
+
+def _peak(tr):
+    """The largest value on a grid of [0, π], its maxima refined by Brent's method."""
+    grid = np.concatenate([np.geomspace(1e-6, 0.1, _GRID // 2),
+                           np.linspace(0.1, np.pi, _GRID // 2)])
+    vals = np.array([tr.sigma(tr.local(w)) for w in grid])
+    best, at = float(vals.max()), float(grid[vals.argmax()])
+    order = np.argsort(vals)[::-1]
+    for k in order[:3]:
+        a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+        res = minimize_scalar(lambda w: -tr.sigma(tr.local(w)), bounds=(a, b),
+                              method="bounded", options={"xatol": 1e-12 * max(b, 1e-3)})
+        if -res.fun > best:
+            best, at = float(-res.fun), float(res.x)
+    return best, at
+
+
+def _endpoint(tr, w, target, loc=None, s=None):
+    """``{loc, s, tau}`` at ω = w: the Rayleigh value s and a proven bound τ below
+    `target` when one is found (else inf), rounding included."""
+    if loc is None:
+        loc = tr.local(w)
+        s = tr.sigma(loc)
+    out = {"loc": loc, "s": s, "tau": np.inf}
+    for frac in (0.05, 0.5):
+        tau = s + frac * (target - s)
+        if tau > s and tr.proves(loc, tau):
+            out["tau"] = tau + rounding(tr, loc, tau)
+            break
+    return out
+
+
+def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
+    """``(lower, upper, ω_peak, evaluations, steps)`` of a stable equal-weight platoon.
+
+    The sweep (module docstring): arcs ``[a, b]`` whose end values are proven
+    below ``γ - 2R`` with R the Taylor remainder of :mod:`._platoon_bounds`,
+    because ``t ↦ ‖T̃₀ + t T̃₁‖`` is convex (its maximum on the arc is at an
+    end).  ``upper = lower (1 + rtol)`` once [0, π] is covered; inf when
+    `max_steps` steps did not suffice.
+    """
+    tr = PlatoonTransfer(problem, F, lam, mu)
+    low, at = _peak(tr)
+    gamma = low * (1.0 + rtol)
+    left = _endpoint(tr, 0.0, gamma)
+    a, delta, steps = 0.0, 1e-4, 0
+    while a < np.pi and steps < max_steps and delta > 1e-15:
+        steps += 1
+        b = min(a + 2.0 * delta, np.pi)
+        half = 0.5 * (b - a)
+        mid = tr.local(a + half)
+        need = gamma - 2.0 * remainder(tr, mid, half, k_bound(tr, left["loc"], left["tau"]))
+        if left["tau"] > need > left["s"]:
+            left = _endpoint(tr, a, need, left["loc"], left["s"])
+        if left["tau"] > need:
+            delta *= 0.25
+            continue
+        right = _endpoint(tr, b, need)
+        if right["s"] > low:
+            low, at, gamma = right["s"], b, right["s"] * (1.0 + rtol)
+        if right["tau"] <= need:
+            a, left, delta = b, right, 2.0 * half
+        else:
+            delta = 0.25 * half
+    upper = gamma if a >= np.pi else np.inf
+    return low, upper, at, tr.evaluations, steps

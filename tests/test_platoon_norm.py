@@ -1,0 +1,121 @@
+"""The platoon route of the directed network norm (hinf_tracking.directed.platoon).
+
+Every reference is independent of the route: AB13DD on the dense stacked system, or
+a dense SVD of the stacked transfer matrix ``C (zI - A)⁻¹ B`` at one frequency.  No
+number is copied from the paper or the issue.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings, strategies as st
+
+import hinf_tracking as ht
+from hinf_tracking.analysis.stacked import stacked_matrices
+from hinf_tracking.directed import (directed_network_norm, directed_ring_adjacency,
+                                    platoon_adjacency)
+from hinf_tracking.directed._platoon_bounds import k_bound, remainder
+from hinf_tracking.directed.platoon import PlatoonTransfer, platoon_norm, platoon_structure
+from hinf_tracking.exceptions import ParameterError
+from hinf_tracking.lti.norms import hinfnorm_abcd
+
+PAPER = ht.paper_example()
+F_PAPER = np.array(ht.PAPER_PRINTED["F"], dtype=float).reshape(-1, 1)
+
+
+def _platoon(n, weight=1.0, **kw):
+    return PAPER.replace(adjacency=platoon_adjacency(n, weight, **kw), require_undirected=False)
+
+
+def _dense_sigma(prob, F, w):
+    """σ_max of the stacked transfer matrix at e^{jw}, by a dense SVD."""
+    A, B, C, _ = stacked_matrices(prob, F)
+    T = C @ np.linalg.solve(np.exp(1j * w) * np.eye(A.shape[0]) - A, B)
+    return np.linalg.norm(T, 2)
+
+
+def _ab13dd(prob, F):
+    return hinfnorm_abcd(*stacked_matrices(prob, F), prob.dt, 1e-12)[0]
+
+
+def test_structure_is_detected_exactly():
+    lam, mu = platoon_structure(_platoon(6).D_breve)
+    assert 0 < lam < 1 and mu > 0
+    assert platoon_structure(_platoon(6, bidirectional=True, back_weight=0.5).D_breve) is None
+    assert platoon_structure(directed_ring_adjacency(6)) is None
+    adj = platoon_adjacency(6).toarray()
+    adj[3, 2] = 1.5                                    # one unequal link
+    assert platoon_structure(PAPER.replace(adjacency=adj,
+                                           require_undirected=False).D_breve) is None
+    assert platoon_structure(np.eye(1)) is None
+
+
+@pytest.mark.parametrize("n, weight", [(2, 1.0), (7, 1.0), (30, 1.0), (12, 3.0)])
+def test_bracket_holds_ab13dd(n, weight):
+    prob = _platoon(n, weight)
+    lam, mu = platoon_structure(prob.D_breve)
+    low, up, w, _, _ = platoon_norm(prob, F_PAPER, lam, mu, rtol=1e-6)
+    ref = _ab13dd(prob, F_PAPER)
+    assert np.isfinite(up) and up <= low * (1 + 1e-6) * (1 + 1e-12)
+    assert low <= ref * (1 + 1e-9) and ref <= up * (1 + 1e-9)
+    assert _dense_sigma(prob, F_PAPER, w) == pytest.approx(low, rel=1e-9)
+
+
+@settings(max_examples=6, deadline=None)
+@given(n=st.integers(2, 14), weight=st.floats(0.3, 4.0),
+       scale=st.floats(0.6, 1.6), seed=st.integers(0, 2 ** 16))
+def test_generated_gains_bracket_ab13dd(n, weight, scale, seed):
+    """Gains far from the printed one (scaled, perturbed), both ends against AB13DD."""
+    prob = _platoon(n, weight)
+    lam, mu = platoon_structure(prob.D_breve)
+    F = F_PAPER * (scale + 0.2 * np.random.default_rng(seed).standard_normal(F_PAPER.shape))
+    mode = prob.leader_A - (1 - lam) * F @ prob.C_tilde
+    assume(np.abs(np.linalg.eigvals(mode)).max() < 0.999)   # stable, not nearly unstable
+    low, up, _, _, _ = platoon_norm(prob, F, lam, mu, rtol=1e-5)
+    ref = _ab13dd(prob, F)
+    assert low <= ref * (1 + 1e-9)
+    assert ref <= up * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("w0, half", [(0.0105, 2e-5), (0.02, 4e-4), (0.4, 0.05), (2.0, 0.3)])
+def test_remainder_bounds_the_arc(w0, half):
+    """The key inequality: on an arc, σ <= max(ends) + 2R, checked by dense SVDs."""
+    prob = _platoon(40)
+    tr = PlatoonTransfer(prob, F_PAPER, *platoon_structure(prob.D_breve))
+    ends = [_dense_sigma(prob, F_PAPER, w) for w in (w0 - half, w0 + half)]
+    left = tr.local(w0 - half)
+    r = remainder(tr, tr.local(w0), half, k_bound(tr, left, ends[0] * (1 + 1e-9)))
+    assert np.isfinite(r)
+    inside = [_dense_sigma(prob, F_PAPER, w) for w in np.linspace(w0 - half, w0 + half, 41)]
+    assert max(inside) <= max(ends) + 2 * r
+
+
+def test_point_proof_is_sharp():
+    """The Cholesky proof holds just above σ_max and never below it."""
+    prob = _platoon(60)
+    tr = PlatoonTransfer(prob, F_PAPER, *platoon_structure(prob.D_breve))
+    for w in (0.011, 0.3):
+        loc, ref = tr.local(w), _dense_sigma(prob, F_PAPER, w)
+        assert tr.sigma(loc) == pytest.approx(ref, rel=1e-9)
+        assert tr.proves(loc, ref * (1 + 1e-7))
+        assert not tr.proves(loc, ref * (1 - 1e-7))
+        assert tr.cheap(loc) >= ref
+
+
+def test_auto_takes_the_platoon_route():
+    prob = _platoon(40)
+    res = directed_network_norm(prob, F_PAPER)
+    assert res.route == "platoon" and res.kind == "exact"
+    ref = _ab13dd(prob, F_PAPER)
+    assert res.lower <= ref * (1 + 1e-9) <= res.upper * (1 + 2e-9)
+
+
+def test_route_platoon_refuses_other_graphs():
+    ring = PAPER.replace(adjacency=directed_ring_adjacency(40), require_undirected=False)
+    with pytest.raises(ParameterError, match="platoon"):
+        directed_network_norm(ring, F_PAPER, route="platoon")
+
+
+def test_unstable_platoon_is_inf():
+    prob = _platoon(40)
+    res = directed_network_norm(prob, 40 * F_PAPER, route="platoon")
+    assert res.value == np.inf
