@@ -52,6 +52,9 @@ __all__ = ["platoon_structure", "PlatoonTransfer", "platoon_norm", "PLATOON_DENS
 #: largest platoon proven by the Cholesky test (O(N³) per test); above, only the
 #: cheap bound |ζ| + Σρ^k is used (the upper end may then stay a bracket)
 PLATOON_DENSE_MAX = 3000
+#: largest platoon whose σ_max comes from a dense eigensolver of the closed-form
+#: Gram matrix (faster than Lanczos there; both give a Rayleigh quotient)
+DENSE_SIGMA_MAX = 200
 #: sweep steps before the upper end is given up (inf)
 MAX_STEPS = 20000
 _EPS = np.finfo(float).eps
@@ -106,6 +109,8 @@ class PlatoonTransfer:
         self.evaluations = 0
         self._v = None
         self._k = np.arange(self.n - 1, dtype=float)
+        self._norms = {k: np.linalg.norm(v, 2) for k, v in
+                       (("C", self.C), ("Ct", self.Ct), ("B", self.B), ("F", self.F))}
 
     def local(self, w):
         """The 3 × 3 quantities at ``e^{jw}`` (a dict), G refined in long double."""
@@ -118,22 +123,29 @@ class PlatoonTransfer:
             np.eye(n, dtype=np.clongdouble)
         for _ in range(2):                              # Newton-Schulz steps
             Gl = Gl + Gl @ (eye - Rl @ Gl)
-        resid = float(np.abs(eye - Rl @ Gl).sum(axis=1).max()) + 8 * _EPS_LD * cond
+        resid = float(np.sqrt((np.abs(eye - Rl @ Gl) ** 2).sum())) + 8 * _EPS_LD * cond
         G = Gl.astype(complex)
         loc = {"w": w, "z": z, "g": g, "dist": np.abs(z - self.poles)}
-        for name, (L, Rt) in (("P", (self.C, self.B)), ("q", (self.C, self.F)),
-                              ("r", (self.Ct, self.B)), ("u", (self.mu * self.Ct, self.F))):
-            X = (L.astype(np.clongdouble) @ Gl @ Rt.astype(np.clongdouble))[:, 0]
+        left = {"C": np.linalg.norm(self.C @ G, 2), "Ct": np.linalg.norm(self.Ct @ G)}
+        G2B, G2F = G @ G @ self.B, G @ G @ self.F
+        right = {"B": (np.linalg.norm(G @ self.B), G2B, G @ G2B),
+                 "F": (np.linalg.norm(G @ self.F), G2F, G @ G2F)}
+        for name, (L, Rt) in (("P", ("C", "B")), ("q", ("C", "F")), ("r", ("Ct", "B")),
+                              ("u", ("Ct", "F"))):
+            Lm = self.C if L == "C" else self.Ct
+            scale = self.mu if name == "u" else 1.0
+            X = scale * (Lm.astype(np.clongdouble) @ Gl
+                         @ (self.B if Rt == "B" else self.F).astype(np.clongdouble))[:, 0]
             loc[name] = X.astype(complex)
-            loc[name + "L"] = np.linalg.norm(L @ G, 2)
-            loc[name + "R"] = np.linalg.norm(G @ Rt, 2)
-            loc[name + "'"] = np.linalg.norm(L @ G @ G @ Rt, 2)
-            loc[name + "''"] = np.linalg.norm(L @ G @ G @ G @ Rt, 2)
-            loc[name + "~"] = (np.linalg.norm(L, 2) * np.linalg.norm(Rt, 2) * g * 2 * resid
+            loc[name + "L"] = scale * left[L]
+            loc[name + "R"] = right[Rt][0]
+            loc[name + "'"] = scale * np.linalg.norm(Lm @ right[Rt][1])
+            loc[name + "''"] = scale * np.linalg.norm(Lm @ right[Rt][2])
+            loc[name + "~"] = (scale * self._norms[L] * self._norms[Rt] * g * 2 * resid
                                + 2 * _EPS * np.linalg.norm(loc[name]))
         u, r = complex(loc["u"][0]), complex(loc["r"][0])
         rho = abs(u)
-        u_t = -1j * z * complex((self.mu * self.Ct @ G @ G @ self.F)[0, 0])
+        u_t = -1j * z * complex((self.mu * self.Ct @ G2F)[0, 0])
         loc["rho'"] = (np.conj(u) * u_t).real / rho if rho > 0 else np.inf
         W = self.mu * (np.conj(u) / rho if rho > 0 else 1.0) * loc["q"] * r
         c = float(np.vdot(W, W).real)
@@ -159,17 +171,17 @@ class PlatoonTransfer:
         return lfilter([0.0, 1.0], a, x / scale) + loc["zeta"] * x / scale
 
     def sigma(self, loc):
-        """A Rayleigh quotient of σ_max(T(e^{jω})): a lower bound (Lanczos, tol 1e-12)."""
+        """A Rayleigh quotient of σ_max(T(e^{jω})): a lower bound (Lanczos, tol 1e-11)."""
         self.evaluations += 1
         n, scale = self.n, abs(loc["zeta"]) + self.geometric(loc["rho"])
         op = spla.LinearOperator((n, n), dtype=complex, matvec=lambda x: self._matvec(
             loc, self._matvec(loc, np.ravel(x), scale), scale, adjoint=True))
-        if n <= 20:
-            H = np.column_stack([op.matvec(e) for e in np.eye(n, dtype=complex)])
-            v = np.linalg.eigh(0.5 * (H + H.conj().T))[1][:, -1]
+        if n <= DENSE_SIGMA_MAX:
+            v = sla.eigh(self._gram(loc)[0] / (scale * scale), subset_by_index=[n - 1, n - 1],
+                         check_finite=False)[1][:, 0]
         else:
             v0 = self._v if self._v is not None else np.ones(n, dtype=complex)
-            v = spla.eigsh(op, k=1, which="LA", v0=v0, tol=1e-12, ncv=min(n, 20))[1][:, 0]
+            v = spla.eigsh(op, k=1, which="LA", v0=v0, tol=1e-11, ncv=min(n, 32))[1][:, 0]
         self._v = v
         m = np.linalg.norm(self._matvec(loc, v / np.linalg.norm(v), scale)) * scale
         return float(np.hypot(np.sqrt(loc["c"]) * m, np.sqrt(loc["rest"])))
@@ -204,24 +216,31 @@ class PlatoonTransfer:
         """``(K_ρ + ζI)ᴴ(K_ρ + ζI)`` in closed form ((KᵀK)_ij = ρ^|i-j| Σ_{m<N-1-max(i,j)}
         ρ^2m), and the largest row sum of the moduli of its terms (the rounding scale)."""
         n, rho, zeta = self.n, loc["rho"], loc["zeta"]
-        i = np.arange(n)
-        tails = np.concatenate([np.cumsum(rho ** (2.0 * np.arange(n - 1)))[::-1], [0.0]])
-        big = np.maximum.outer(i, i)
-        gap = np.abs(np.subtract.outer(i, i)).astype(float)
-        KtK = rho ** gap * tails[big]
-        low = np.subtract.outer(i, i) - 1.0                # K_ij = ρ^{i-j-1}, i > j
-        K = np.where(low >= 0, rho ** np.maximum(low, 0.0), 0.0)
+        powers = rho ** np.arange(n, dtype=float)
+        tails = np.concatenate([np.cumsum(powers[:n - 1] ** 2)[::-1], [0.0]])
+        diff = np.subtract.outer(np.arange(n), np.arange(n))
+        KtK = powers[np.abs(diff)] * tails[np.maximum.outer(np.arange(n), np.arange(n))]
+        K = np.tril(powers[np.maximum(diff - 1, 0)], -1)        # K_ij = ρ^{i-j-1}, i > j
         size = KtK.sum(axis=1) + abs(zeta) * (K.sum(axis=0) + K.sum(axis=1)) + abs(zeta) ** 2
-        return KtK + np.conj(zeta) * K.T + zeta * K + abs(zeta) ** 2 * np.eye(n), size.max()
+        H = KtK + zeta * K.T + np.conj(zeta) * K                 # (Kᵀ + ζ̄I)(K + ζI)
+        H[np.diag_indices(n)] += abs(zeta) ** 2
+        return H, size.max()
+
 
 def _peak(tr):
-    """The largest value on a grid of [0, π], its maxima refined by Brent's method."""
+    """The largest value on a grid of [0, π] (points whose cheap bound is below the
+    best value are not evaluated), its maxima refined by Brent's method."""
     grid = np.concatenate([np.geomspace(1e-6, 0.1, _GRID // 2),
                            np.linspace(0.1, np.pi, _GRID // 2)])
-    vals = np.array([tr.sigma(tr.local(w)) for w in grid])
+    locs = [tr.local(w) for w in grid]
+    cheap = np.array([tr.cheap(loc) for loc in locs])
+    vals = np.zeros(len(grid))
+    for k in np.argsort(cheap)[::-1]:
+        if cheap[k] <= vals.max():
+            break
+        vals[k] = tr.sigma(locs[k])
     best, at = float(vals.max()), float(grid[vals.argmax()])
-    order = np.argsort(vals)[::-1]
-    for k in order[:3]:
+    for k in np.argsort(vals)[::-1][:3]:
         a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
         res = minimize_scalar(lambda w: -tr.sigma(tr.local(w)), bounds=(a, b),
                               method="bounded", options={"xatol": 1e-12 * max(b, 1e-3)})
@@ -231,11 +250,14 @@ def _peak(tr):
 
 
 def _endpoint(tr, w, target, loc=None, s=None):
-    """``{loc, s, tau}`` at ω = w: the Rayleigh value s and a proven bound τ below
-    `target` when one is found (else inf), rounding included."""
-    if loc is None:
-        loc = tr.local(w)
-        s = tr.sigma(loc)
+    """``{loc, s, tau}`` at ω = w: a proven bound τ below `target` when one is found
+    (else inf), rounding included, and the Rayleigh value s (None when the cheap
+    bound was enough and σ was not evaluated)."""
+    loc = tr.local(w) if loc is None else loc
+    cheap = tr.cheap(loc)
+    if s is None and cheap + rounding(tr, loc, cheap) <= target:
+        return {"loc": loc, "s": None, "tau": cheap + rounding(tr, loc, cheap)}
+    s = tr.sigma(loc) if s is None else s
     out = {"loc": loc, "s": s, "tau": np.inf}
     for frac in (0.05, 0.5):
         tau = s + frac * (target - s)
@@ -265,13 +287,15 @@ def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
         half = 0.5 * (b - a)
         mid = tr.local(a + half)
         need = gamma - 2.0 * remainder(tr, mid, half, k_bound(tr, left["loc"], left["tau"]))
-        if left["tau"] > need > left["s"]:
+        if left["tau"] > need:
+            if left["s"] is None:
+                left["s"] = tr.sigma(left["loc"])
             left = _endpoint(tr, a, need, left["loc"], left["s"])
         if left["tau"] > need:
             delta *= 0.25
             continue
         right = _endpoint(tr, b, need)
-        if right["s"] > low:
+        if right["s"] is not None and right["s"] > low:
             low, at, gamma = right["s"], b, right["s"] * (1.0 + rtol)
         if right["tau"] <= need:
             a, left, delta = b, right, 2.0 * half
