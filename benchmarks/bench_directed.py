@@ -7,18 +7,18 @@ hears about 3 others plus a chain), for N = 10, 100, 300, 1,000 and 10⁴ follow
 with the paper's leader and printed F.  Each measurement runs in its own
 interpreter (``_isolate.run_case``) under a wall-clock guard:
 
-* ``directed_network_norm(prob, F, route="sparse")``, timed (kind, ends,
-  relative width, evaluations);
+* ``directed_network_norm(prob, F, route="sparse")`` (``route="platoon"``, the
+  Toeplitz route, for the platoon), timed (kind, ends, relative width,
+  evaluations);
 * the reference ``route="direct"`` (AB13DD on the stacked system) up to
-  `DIRECT_MAX` followers, and the ratio direct / sparse of the same run;
+  `DIRECT_MAX` followers, and the ratio direct / route of the same run;
 * ``disk_synthesize(prob)``: certified γ, achieved norm and its kind, time, or
   the error message.
 
-``route="auto"`` is "direct" up to 33 followers (100 states) and "sparse"
-above (its upper end from the level-set test up to 1,200 states), and
-"direct" again up to 150 followers when the level-set test does not apply
-(the platoon above 30 cars); so the auto result is the direct row or the
-sparse row of the table.
+``route="auto"`` is "direct" up to 33 followers (100 states), then "platoon"
+for the equal-weight platoon and "sparse" for the others (its upper end from
+the level-set test up to 1,200 states); so the auto result is the direct row
+or the route's row of the table.
 The N = 10⁴ cases of a family are not run when its N = 1,000 case took more
 than `SKIP_AFTER_S`.  Also: the platoon's exact norms (direct route) for 5-100
 cars and the per-link norm ``link_norms(prob, F)[0]["norm"]``.
@@ -51,6 +51,9 @@ SKIP_AFTER_S = 120.0
 #: wall-clock guard of one case (s), by size; 10⁴: 2 x the 60 s target + 10 s
 GUARD_S = {10: 120, 100: 180, 300: 180, 1000: 300, 10000: 130}
 PLATOON_CARS = (5, 10, 25, 50, 100)
+#: the large-scale route measured for each family (default "sparse"): the
+#: equal-weight platoon has its own (Toeplitz) route
+LARGE_ROUTE = {"platoon": "platoon"}
 MARKER = "issue23"
 TITLE = "## Directed follower graphs (issue 23)"
 
@@ -123,8 +126,9 @@ def _family(family, sizes, log):
                 prev["sparse"].get("timeout") or prev["sparse"].get("seconds", 0) > SKIP_AFTER_S):
             out.append({"n": n, "skipped": f"N = 1,000 took more than {SKIP_AFTER_S:.0f} s"})
             continue
-        row = {"n": n, "sparse": _guarded("norm_case", n, family=family, route="sparse")}
-        log(family, n, "sparse", row["sparse"])
+        route = LARGE_ROUTE.get(family, "sparse")
+        row = {"n": n, "sparse": _guarded("norm_case", n, family=family, route=route)}
+        log(family, n, route, row["sparse"])
         if n <= DIRECT_MAX:
             row["direct"] = _guarded("norm_case", n, family=family, route="direct")
             log(family, n, "direct", row["direct"])
@@ -179,7 +183,7 @@ def _norm_cells(res):
 
 def _norm_table(fams):
     lines = ["| graph | followers | route | kind | norm or bracket | relative width | "
-             "evaluations | time | direct (AB13DD) | direct time | direct / sparse | "
+             "evaluations | time | direct (AB13DD) | direct time | direct / route | "
              "agree |",
              "| --- | ---: | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
     for family, rows in fams.items():
@@ -302,7 +306,8 @@ def render(results):
            f"(`benchmarks/bench_directed.py`, {results['total_s'] / 60:.1f} min"
            + (", quick" if results.get("quick") else "") + ").", "",
            "### 23a. The network norm of the printed F (`directed_network_norm`, "
-           "`route=\"sparse\"`) against AB13DD on the stacked system", ""]
+           "`route=\"sparse\"`; `route=\"platoon\"` for the platoon) against AB13DD on "
+           "the stacked system", ""]
     out += _norm_table(fams) + ["", "### 23b. `disk_synthesize(prob)`", ""]
     out += _design_table(fams) + ["", "### 23c. Targets of the issue", ""]
     out += _targets(fams) + ["", "### 23d. Predecessor-following platoon, printed F", ""]
