@@ -17,6 +17,7 @@ from . import digraphs
 from . import disk
 from . import links
 from . import norm
+from . import periodic
 from . import platoon
 from . import stability
 from . import tune
@@ -27,10 +28,11 @@ from .digraphs import *  # noqa: F401,F403
 from .disk import *  # noqa: F401,F403
 from .links import *  # noqa: F401,F403
 from .norm import *  # noqa: F401,F403
+from .periodic import *  # noqa: F401,F403
 from .platoon import *  # noqa: F401,F403
 from .stability import *  # noqa: F401,F403
 from .tune import *  # noqa: F401,F403
 
-_MODULES = (auto, certificate, design, digraphs, disk, links, norm, platoon, stability,
-            tune)
+_MODULES = (auto, certificate, design, digraphs, disk, links, norm, periodic, platoon,
+            stability, tune)
 __all__ = list(dict.fromkeys(name for module in _MODULES for name in module.__all__))

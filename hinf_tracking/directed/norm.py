@@ -25,8 +25,13 @@ stacked system (13) itself is measured:
   proven sweep of [0, π] (:mod:`hinf_tracking.directed.platoon`): exact to
   `rtol` up to 1,000 cars and beyond.
 
+* ``route="periodic"``: a graph whose D̆ is unchanged by relabelling follower i
+  as i + p (a directed ring pinned every p followers): the Bloch
+  decomposition into N/p systems of p followers, each measured by AB13DD, and
+  the norm is their largest (:mod:`hinf_tracking.directed.periodic`); exact.
+
 "auto" takes the direct route up to :data:`MAX_DIRECT_STATES` states, then the
-platoon route when it applies; otherwise above
+platoon or the periodic route when one applies; otherwise above
 about 35 followers (105 states) the sparse route with its level-set test was
 faster on the ring and random digraphs of ``benchmarks/bench_directed.py`` (at
 100 followers 0.8-1.2 s against 5-6 s).  A platoon with equal weights is one
@@ -64,6 +69,7 @@ from ..lti.norms import hinfnorm_abcd
 from ..lti.level_set import level_set_bracket
 from ..exceptions import ParameterError
 from ._sparse_transfer import SparseTransfer, peak_search, sigma_or_nan
+from .periodic import PERIOD_MAX, cyclic_period, periodic_norm
 from .platoon import platoon_norm, platoon_structure
 from .stability import directed_stability
 
@@ -95,10 +101,11 @@ class DirectedNorm:
         the sparse route; ``upper`` is inf without a certificate.
     fpeak : float
         Frequency of the largest value found (rad per time unit).
-    route : {"direct", "sparse", "platoon"}
+    route : {"direct", "sparse", "platoon", "periodic"}
     seconds : float
     evaluations : int
-        Frequency evaluations (sparse route).
+        Frequency evaluations (sparse and platoon routes); Bloch systems
+        (periodic route).
     upper_from : str
         What proves the upper end.
     stability : str
@@ -187,6 +194,19 @@ def _platoon(problem, F, shape, rtol, t0):
                         "platoon", time.perf_counter() - t0, evaluations, source, stab.how)
 
 
+def _periodic(problem, F, p, tol, t0):
+    """The Bloch route (:mod:`hinf_tracking.directed.periodic`)."""
+    stab = directed_stability(problem, F)
+    if stab.stable is False:
+        return _unstable(problem, F, stab, t0)
+    value, w, systems = periodic_norm(problem, F, p, tol)
+    how = stab.how if stab.stable else ("the stability rule of hinf_tracking.lti.norms on "
+                                        "every Bloch system")
+    return DirectedNorm("exact", value, value, w, "periodic", time.perf_counter() - t0,
+                        systems, f"AB13DD on {systems} Bloch systems of {p} followers "
+                        f"(D_breve invariant under i -> i + {p})", how)
+
+
 def _sparse(problem, F, rtol, t0, certify, level_set_states, fallback_states=0):
     """The sparse route; None (for the direct route) when the level-set test does
     not apply and the network has at most `fallback_states` states."""
@@ -245,12 +265,15 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
         Directed or undirected follower graph (for an undirected one,
         :meth:`NetworkClosedLoop.hinfnorm` is faster: Theorem 1).
     F : array_like, shape (n*m0, m_y)
-    route : {"auto", "direct", "sparse", "platoon"}, optional
+    route : {"auto", "direct", "sparse", "platoon", "periodic"}, optional
         "platoon": the Toeplitz route of :mod:`hinf_tracking.directed.platoon`
         (an equal-weight predecessor-following platoon, C̃ with one row and B̂ω
-        with one column; ParameterError otherwise).  "auto": "direct" up to
-        `max_direct_states` network states, else "platoon" when it applies,
-        else "sparse", and "direct" again on at most
+        with one column; ParameterError otherwise).  "periodic": the Bloch
+        route of :mod:`hinf_tracking.directed.periodic` (D̆ invariant under a
+        rotation of the labels; exact, AB13DD on each Bloch system;
+        ParameterError otherwise).  "auto": "direct" up to
+        `max_direct_states` network states, else "platoon" or "periodic"
+        when it applies, else "sparse", and "direct" again on at most
         :data:`DIRECT_FALLBACK_STATES` states when the level-set test does not
         apply or leaves a bracket (module docstring).
     rtol : float, optional
@@ -293,7 +316,7 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
     """
     problem = as_problem(problem)
     F = as_gain(F, problem)
-    as_str_choice(route, "route", ("auto", "direct", "sparse", "platoon"))
+    as_str_choice(route, "route", ("auto", "direct", "sparse", "platoon", "periodic"))
     rtol = as_tol(rtol, "rtol")
     tol = as_tol(tol)
     max_direct_states = as_positive_int(max_direct_states, "max_direct_states")
@@ -305,6 +328,13 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
     shape = _platoon_shape(problem) if route in ("auto", "platoon") else None
     if shape is not None:
         return _platoon(problem, F, shape, rtol, t0)
+    period = cyclic_period(problem.D_breve) if route in ("auto", "periodic") else None
+    if period is not None:
+        return _periodic(problem, F, period, tol, t0)
+    if route == "periodic":
+        raise ParameterError("route='periodic' needs D_breve unchanged by relabelling "
+                             f"follower i as i + p (mod N) for some p <= {PERIOD_MAX} "
+                             "dividing N; got another graph (use route='auto' or 'sparse')")
     if route == "platoon":
         raise ParameterError("route='platoon' needs D_breve = lam I + mu S (an equal-weight "
                              "predecessor-following platoon), C_tilde with one row and "
