@@ -8,7 +8,8 @@ with the paper's leader and printed F.  Each measurement runs in its own
 interpreter (``_isolate.run_case``) under a wall-clock guard:
 
 * ``directed_network_norm(prob, F, route="sparse")`` (``route="platoon"``, the
-  Toeplitz route, for the platoon), timed (kind, ends, relative width,
+  Toeplitz route, for the platoon; ``route="periodic"``, the Bloch route, for
+  the ring when it has a period), timed (kind, ends, relative width,
   evaluations);
 * the reference ``route="direct"`` (AB13DD on the stacked system) up to
   `DIRECT_MAX` followers, and the ratio direct / route of the same run;
@@ -16,7 +17,7 @@ interpreter (``_isolate.run_case``) under a wall-clock guard:
   the error message.
 
 ``route="auto"`` is "direct" up to 33 followers (100 states), then "platoon"
-for the equal-weight platoon and "sparse" for the others (its upper end from
+for the equal-weight platoon, "periodic" for the ring and "sparse" for the others (its upper end from
 the level-set test up to 1,200 states); so the auto result is the direct row
 or the route's row of the table.
 The N = 10⁴ cases of a family are not run when its N = 1,000 case took more
@@ -52,8 +53,9 @@ SKIP_AFTER_S = 120.0
 GUARD_S = {10: 120, 100: 180, 300: 180, 1000: 300, 10000: 130}
 PLATOON_CARS = (5, 10, 25, 50, 100)
 #: the large-scale route measured for each family (default "sparse"): the
-#: equal-weight platoon has its own (Toeplitz) route
-LARGE_ROUTE = {"platoon": "platoon"}
+#: equal-weight platoon has its own (Toeplitz) route, the ring pinned every 10
+#: followers the Bloch route ("sparse" when it has no period: 10 followers, 1 pin)
+LARGE_ROUTE = {"platoon": "platoon", "ring": "periodic"}
 MARKER = "issue23"
 TITLE = "## Directed follower graphs (issue 23)"
 
@@ -74,7 +76,11 @@ def directed_problem(family, n):
 
 def norm_case(family, n, route):
     """`directed_network_norm` of the printed F on one graph, timed (a child process)."""
+    from hinf_tracking.directed import cyclic_period
+
     prob = directed_problem(family, n)
+    if route == "periodic" and cyclic_period(prob.D_breve) is None:
+        route = "sparse"
     t = time.perf_counter()
     res = ht.directed_network_norm(prob, F_PAPER, route=route)
     sec = time.perf_counter() - t
@@ -306,8 +312,8 @@ def render(results):
            f"(`benchmarks/bench_directed.py`, {results['total_s'] / 60:.1f} min"
            + (", quick" if results.get("quick") else "") + ").", "",
            "### 23a. The network norm of the printed F (`directed_network_norm`, "
-           "`route=\"sparse\"`; `route=\"platoon\"` for the platoon) against AB13DD on "
-           "the stacked system", ""]
+           "`route=\"sparse\"`; `\"platoon\"` for the platoon, `\"periodic\"` for the "
+           "ring) against AB13DD on the stacked system", ""]
     out += _norm_table(fams) + ["", "### 23b. `disk_synthesize(prob)`", ""]
     out += _design_table(fams) + ["", "### 23c. Targets of the issue", ""]
     out += _targets(fams) + ["", "### 23d. Predecessor-following platoon, printed F", ""]
