@@ -17,7 +17,8 @@ interpreter (``_isolate.run_case``) under a wall-clock guard:
   the error message.
 
 ``route="auto"`` is "direct" up to 33 followers (100 states), then "platoon"
-for the equal-weight platoon, "periodic" for the ring and "sparse" for the others (its upper end from
+for the equal-weight platoon, "periodic" for the ring and "sparse" for the
+others (its upper end from
 the level-set test up to 1,200 states); so the auto result is the direct row
 or the route's row of the table.
 The N = 10⁴ cases of a family are not run when its N = 1,000 case took more
