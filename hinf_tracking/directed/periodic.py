@@ -2,7 +2,7 @@
 
 When relabelling follower i as ``i + p (mod N)`` leaves D̆ unchanged (p a proper
 divisor of N: a directed ring pinned every p followers, a periodic string
-closed on itself), D̆ is block circulant with ``m = N/p`` blocks of order p,
+closed on itself), D̆ is block circulant with ``m = N/p`` blocks of order p::
 
     D̆ = Σ_j Πʲ ⊗ B_j,   Π the cyclic shift of order m,
 
@@ -10,7 +10,7 @@ and the unitary Fourier matrix of order m block-diagonalises it:
 ``D̆ ≅ diag(D̂_0, …, D̂_{m-1})`` with ``D̂_k = Σ_j e^{2πi jk/m} B_j``.  The stacked
 input and output maps are ``I ⊗ B̂ω`` and ``I ⊗ C``, so the same unitary
 change of coordinates (on states, inputs and outputs) splits the stacked system
-(13) into m independent systems of p followers,
+(13) into m independent systems of p followers::
 
     A_k = I_p ⊗ Â - (I_p - D̂_k) ⊗ F C̃,   B_k = I_p ⊗ B̂ω,   C_k = I_p ⊗ C,
 

@@ -4,14 +4,14 @@ A predecessor-following platoon with equal weights has ``D̆ = λI + μS`` (S th
 down-shift: car i hears car i - 1, car 1 the leader; one Jordan block of order
 N).  With ``A_c = Â - (1 - λ)FC̃`` (every mode's matrix) and, at ``z = e^{jω}``,
 ``G = (zI - A_c)⁻¹``, the Neumann series of ``zI - I⊗A_c - μS⊗FC̃`` ends after N
-terms; when C̃ has one row and B̂ω one column,
+terms; when C̃ has one row and B̂ω one column::
 
     T(z) = I⊗P + Σ_{k=1}^{N-1} μ u^{k-1} S^k ⊗ q r,
     P = C G B̂ω,  q = C G F,  r = C̃ G B̂ω,  u = μ C̃ G F  (the link transfer).
 
 With ``u = ρ e^{jφ}`` the unitary ``diag(e^{-jkφ})`` removes the phase of u, so
 σ_max(T(z)) = ‖T̃‖ for ``T̃ = I⊗P + K_ρ⊗W``, ``W = μ e^{-jφ} q r`` and the real
-Toeplitz ``K_ρ = Σ ρ^{k-1} S^k``; and, completing the square in ``T̃ᴴT̃``,
+Toeplitz ``K_ρ = Σ ρ^{k-1} S^k``; and, completing the square in ``T̃ᴴT̃``::
 
     σ_max(T(z))² = c ‖K_ρ + ζ I‖² + ‖P‖² - |WᴴP|²/c,  c = ‖W‖²,  ζ = WᴴP / c.
 
@@ -50,7 +50,7 @@ from ._platoon_bounds import k_bound, remainder, rounding
 __all__ = ["platoon_structure", "PlatoonTransfer", "platoon_norm", "PLATOON_DENSE_MAX"]
 
 #: largest platoon proven by the Cholesky test (O(N³) per test); above, only the
-#: cheap bound |ζ| + Σρ^k is used (the upper end may then stay a bracket)
+#: cheap bound ``|ζ| + Σρ^k`` is used (the upper end may then stay a bracket)
 PLATOON_DENSE_MAX = 3000
 #: largest platoon whose σ_max comes from a dense eigensolver of the closed-form
 #: Gram matrix (faster than Lanczos there; both give a Rayleigh quotient)
