@@ -1,16 +1,8 @@
 """Proven bounds on how far ``T̃(ω) = I⊗P + K_ρ⊗W`` of a platoon moves, for the
 sweep of :mod:`hinf_tracking.directed.platoon`.
 
-Every local quantity is ``X = L G R`` with ``G = (zI - A_c)⁻¹`` (3 × 3).  On the
-arc ``|ω - ω₀| <= δ``, with ``g₀ = ‖G(z₀)‖`` and ``δ g₀ < 1/2``, the resolvent
-identity gives ``‖L G(z)‖ <= ‖L G₀‖ / (1 - δ g₀)`` (and the same for ``G R``),
-so in ``t = ω - ω₀``, from ``X' = -jz L G² R`` and ``X'' = z L G² R - 2 z² L G³ R``,
-``|X'| <= ‖L G₀² R‖ + 2δ ‖LG‖‖G‖‖GR‖`` and
-``‖L G³ R‖ <= ‖L G₀³ R‖ + 3δ ‖LG‖‖G‖²‖GR‖``
-(sups on the arc on the right); or, when A_c is diagonalisable with a
-moderate eigenvector condition, from the partial fractions ``X = Σ aᵢ/(z - λᵢ)``:
-``|X_z| <= Σ|aᵢ|/(dᵢ - δ)²`` and ``|X_zz| <= Σ 2|aᵢ|/(dᵢ - δ)³``, ``dᵢ = |z₀ - λᵢ|``
-(``X' = jz X_z``, ``X'' = -z X_z - z² X_zz``), whichever is smaller.  Then ρ = |u| has
+The local quantities P, q, r, u and the bounds on their derivatives on an arc
+come from :mod:`hinf_tracking.directed._resolvent`.  Then ρ = |u| has
 ``|ρ''| <= |u''| + |u'|²/ρ`` and ``|ρ'| <= |ρ'(ω₀)| + δ sup|ρ''|``, the phase
 ``e = ρ/u`` has ``e'/e = -j Im(u'/u)``, so ``|e'| <= |u'|/ρ`` and
 ``|e''| <= |u''|/ρ + 2|u'|²/ρ²``, ``W = μ e q r`` by the product rule,
@@ -18,6 +10,8 @@ and ``‖d^k K_ρ/dρ^k‖ <= Σ_j (d/dρ)^k ρ^j`` (each power of S has norm 1)
 """
 
 import numpy as np
+
+from ._resolvent import sups
 
 __all__ = ["rounding", "remainder", "k_bound"]
 
@@ -43,36 +37,14 @@ def rounding(tr, loc, level):
     return dP + k_bound(tr, loc, level) * dW + dK * (w0 + dW)
 
 
-def _sups(tr, loc, name, delta):
-    """(sup |X|, sup |X'|, sup |X''|, max |X - X₀|) on the arc (module docstring);
-    None when neither bound applies."""
-    best = None
-    g0 = loc["g"]
-    if delta * g0 < 0.5:
-        f = 1.0 / (1.0 - delta * g0)
-        lg, gr, g1 = loc[name + "L"] * f, loc[name + "R"] * f, g0 * f
-        d1 = loc[name + "'"] + 2.0 * delta * lg * g1 * gr
-        best = (d1, d1 + 2.0 * (loc[name + "''"] + 3.0 * delta * lg * g1 * g1 * gr),
-                lg * loc[name + "R"])
-    if name in tr.residues and np.all(loc["dist"] > delta):
-        a, gap = tr.residues[name], loc["dist"] - delta
-        xz, xzz = np.sum(a / gap ** 2), np.sum(2.0 * a / gap ** 3)
-        pf = (xz, xz + xzz, xz)
-        best = pf if best is None else tuple(min(x, y) for x, y in zip(best, pf))
-    if best is None:
-        return None
-    change = delta * best[2] + loc[name + "~"]
-    return np.linalg.norm(loc[name]) + change, best[0], best[1], change
-
-
 def remainder(tr, loc, delta, k_left):
     """``(δ²/2) sup ‖T̃''‖`` on ``|ω - ω₀| <= δ`` (inf when a bound does not apply).
 
     `loc` is at the centre ω₀; `k_left` bounds ``‖K_ρ‖`` at one end of the arc."""
-    sups = [_sups(tr, loc, k, delta) for k in ("P", "q", "r", "u")]
-    if any(x is None for x in sups):
+    found = [sups(tr.model, loc, k, delta) for k in ("P", "q", "r", "u")]
+    if any(x is None for x in found):
         return np.inf
-    P, q, r, u = sups
+    P, q, r, u = found
     lo = loc["rho"] - u[3]
     if lo <= 0:
         return np.inf

@@ -46,6 +46,8 @@ from scipy.optimize import minimize_scalar
 from scipy.signal import lfilter
 
 from ._platoon_bounds import k_bound, remainder, rounding
+from ._resolvent import LocalResolvent
+from ._sweep import sweep
 
 __all__ = ["platoon_structure", "PlatoonTransfer", "platoon_norm", "PLATOON_DENSE_MAX"]
 
@@ -58,7 +60,6 @@ DENSE_SIGMA_MAX = 200
 #: sweep steps before the upper end is given up (inf)
 MAX_STEPS = 20000
 _EPS = np.finfo(float).eps
-_EPS_LD = float(np.finfo(np.longdouble).eps)
 _GRID = 160
 
 
@@ -71,19 +72,6 @@ def platoon_structure(D):
     lam, mu = float(D[0, 0]), float(D[1, 0])
     expect = lam * np.eye(n) + mu * np.eye(n, k=-1)
     return (lam, mu) if mu > 0 and np.array_equal(D, expect) else None
-
-
-def _partial_fractions(A, pairs):
-    """Poles of ``(zI - A)⁻¹`` and, for each ``(name, (L, R))``, the norms of the
-    residues of ``L (zI - A)⁻¹ R`` (inflated by 1e-6 for rounding); ``{}`` when A
-    is not safely diagonalisable (eigenvector condition above 1e6)."""
-    lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) > 1e6:
-        return lam, {}
-    Vi = np.linalg.inv(V)
-    res = {name: np.array([np.linalg.norm(np.outer(L @ V[:, i], Vi[i] @ R), 2)
-                           for i in range(len(lam))]) * (1 + 1e-6) for name, (L, R) in pairs}
-    return lam, res
 
 
 class PlatoonTransfer:
@@ -101,58 +89,32 @@ class PlatoonTransfer:
     def __init__(self, problem, F, lam, mu):
         self.n = int(problem.n_followers)
         self.mu = float(mu)
-        self.A_c = problem.leader_A - (1.0 - lam) * F @ problem.C_tilde
-        self.B, self.C, self.Ct, self.F = problem.B_hat_w, problem.C, problem.C_tilde, F
-        self.poles, self.residues = _partial_fractions(self.A_c, (
-            ("P", (self.C, self.B)), ("q", (self.C, self.F)), ("r", (self.Ct, self.B)),
-            ("u", (self.mu * self.Ct, self.F))))
+        self.model = LocalResolvent(problem, F, 1.0 - lam, u_scale=mu)
         self.evaluations = 0
         self._v = None
         self._k = np.arange(self.n - 1, dtype=float)
-        self._norms = {k: np.linalg.norm(v, 2) for k, v in
-                       (("C", self.C), ("Ct", self.Ct), ("B", self.B), ("F", self.F))}
 
     def local(self, w):
-        """The 3 × 3 quantities at ``e^{jw}`` (a dict), G refined in long double."""
-        z = np.exp(1j * w)
-        n = self.A_c.shape[0]
-        R = z * np.eye(n) - self.A_c
-        sv = np.linalg.svd(R, compute_uv=False)
-        g, cond = 1.0 / sv[-1], sv[0] / sv[-1]
-        Rl, Gl, eye = R.astype(np.clongdouble), np.linalg.inv(R).astype(np.clongdouble), \
-            np.eye(n, dtype=np.clongdouble)
-        for _ in range(2):                              # Newton-Schulz steps
-            Gl = Gl + Gl @ (eye - Rl @ Gl)
-        resid = float(np.sqrt((np.abs(eye - Rl @ Gl) ** 2).sum())) + 8 * _EPS_LD * cond
-        G = Gl.astype(complex)
-        loc = {"w": w, "z": z, "g": g, "dist": np.abs(z - self.poles)}
-        left = {"C": np.linalg.norm(self.C @ G, 2), "Ct": np.linalg.norm(self.Ct @ G)}
-        G2B, G2F = G @ G @ self.B, G @ G @ self.F
-        right = {"B": (np.linalg.norm(G @ self.B), G2B, G @ G2B),
-                 "F": (np.linalg.norm(G @ self.F), G2F, G @ G2F)}
-        for name, (L, Rt) in (("P", ("C", "B")), ("q", ("C", "F")), ("r", ("Ct", "B")),
-                              ("u", ("Ct", "F"))):
-            Lm = self.C if L == "C" else self.Ct
-            scale = self.mu if name == "u" else 1.0
-            X = scale * (Lm.astype(np.clongdouble) @ Gl
-                         @ (self.B if Rt == "B" else self.F).astype(np.clongdouble))[:, 0]
-            loc[name] = X.astype(complex)
-            loc[name + "L"] = scale * left[L]
-            loc[name + "R"] = right[Rt][0]
-            loc[name + "'"] = scale * np.linalg.norm(Lm @ right[Rt][1])
-            loc[name + "''"] = scale * np.linalg.norm(Lm @ right[Rt][2])
-            loc[name + "~"] = (scale * self._norms[L] * self._norms[Rt] * g * 2 * resid
-                               + 2 * _EPS * np.linalg.norm(loc[name]))
+        """The local data at ``e^{jw}`` (:class:`~._resolvent.LocalResolvent`) and the
+        phase-free quantities ρ, W, c, ζ and rest (module docstring)."""
+        loc = self.model.data(w)
         u, r = complex(loc["u"][0]), complex(loc["r"][0])
         rho = abs(u)
-        u_t = -1j * z * complex((self.mu * self.Ct @ G2F)[0, 0])
-        loc["rho'"] = (np.conj(u) * u_t).real / rho if rho > 0 else np.inf
+        loc["rho'"] = (np.conj(u) * loc["u_t"]).real / rho if rho > 0 else np.inf
         W = self.mu * (np.conj(u) / rho if rho > 0 else 1.0) * loc["q"] * r
         c = float(np.vdot(W, W).real)
         zeta = complex(np.vdot(W, loc["P"])) / c if c > 0 else 0.0
         rest = max(float(np.vdot(loc["P"], loc["P"]).real) - c * abs(zeta) ** 2, 0.0)
         loc.update(rho=rho, W=W, c=c, zeta=zeta, rest=rest)
         return loc
+
+    def rounding(self, loc, level):
+        """:func:`~._platoon_bounds.rounding`."""
+        return rounding(self, loc, level)
+
+    def remainder(self, mid, half, left):
+        """:func:`~._platoon_bounds.remainder`, ‖K_ρ‖ bounded at the left end."""
+        return remainder(self, mid, half, k_bound(self, left["loc"], left["tau"]))
 
     def geometric(self, x, order=0):
         """The ``order``-th derivative of ``Σ_{k<N-1} x^k`` (x >= 0)."""
@@ -249,24 +211,6 @@ def _peak(tr):
     return best, at
 
 
-def _endpoint(tr, w, target, loc=None, s=None):
-    """``{loc, s, tau}`` at ω = w: a proven bound τ below `target` when one is found
-    (else inf), rounding included, and the Rayleigh value s (None when the cheap
-    bound was enough and σ was not evaluated)."""
-    loc = tr.local(w) if loc is None else loc
-    cheap = tr.cheap(loc)
-    if s is None and cheap + rounding(tr, loc, cheap) <= target:
-        return {"loc": loc, "s": None, "tau": cheap + rounding(tr, loc, cheap)}
-    s = tr.sigma(loc) if s is None else s
-    out = {"loc": loc, "s": s, "tau": np.inf}
-    for frac in (0.05, 0.5):
-        tau = s + frac * (target - s)
-        if tau > s and tr.proves(loc, tau):
-            out["tau"] = tau + rounding(tr, loc, tau)
-            break
-    return out
-
-
 def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
     """``(lower, upper, ω_peak, evaluations, steps)`` of a stable equal-weight platoon.
 
@@ -278,28 +222,5 @@ def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
     """
     tr = PlatoonTransfer(problem, F, lam, mu)
     low, at = _peak(tr)
-    gamma = low * (1.0 + rtol)
-    left = _endpoint(tr, 0.0, gamma)
-    a, delta, steps = 0.0, 1e-4, 0
-    while a < np.pi and steps < max_steps and delta > 1e-15:
-        steps += 1
-        b = min(a + 2.0 * delta, np.pi)
-        half = 0.5 * (b - a)
-        mid = tr.local(a + half)
-        need = gamma - 2.0 * remainder(tr, mid, half, k_bound(tr, left["loc"], left["tau"]))
-        if left["tau"] > need:
-            if left["s"] is None:
-                left["s"] = tr.sigma(left["loc"])
-            left = _endpoint(tr, a, need, left["loc"], left["s"])
-        if left["tau"] > need:
-            delta *= 0.25
-            continue
-        right = _endpoint(tr, b, need)
-        if right["s"] is not None and right["s"] > low:
-            low, at, gamma = right["s"], b, right["s"] * (1.0 + rtol)
-        if right["tau"] <= need:
-            a, left, delta = b, right, 2.0 * half
-        else:
-            delta = 0.25 * half
-    upper = gamma if a >= np.pi else np.inf
+    low, upper, at, steps = sweep(tr, low, at, rtol, max_steps)
     return low, upper, at, tr.evaluations, steps

@@ -1,0 +1,124 @@
+"""The 3 × 3 resolvent data shared by the structured network-norm routes
+(:mod:`hinf_tracking.directed.platoon`, :mod:`hinf_tracking.directed.coupling`).
+
+With ``A_c = Â - c F C̃`` (Schur) and ``G(z) = (zI - A_c)⁻¹``, every local
+quantity is ``X = s L G R``: ``P = C G B̂ω``, ``q = C G F``, ``r = C̃ G B̂ω`` and
+``u = s C̃ G F``.  :meth:`LocalResolvent.data` gives each at ``z = e^{jω}`` with
+G refined in long double (two Newton-Schulz steps; the residual bounds G's
+error, carried into the allowance ``X~``), and the norms that bound its
+derivatives on an arc (:func:`sups`).
+
+On the arc ``|ω - ω₀| <= δ``, with ``g₀ = ‖G(z₀)‖`` and ``δ g₀ < 1/2``, the
+resolvent identity gives ``‖L G(z)‖ <= ‖L G₀‖ / (1 - δ g₀)`` (and the same for
+``G R``), so in ``t = ω - ω₀``, from ``X' = -jz L G² R`` and
+``X'' = z L G² R - 2 z² L G³ R``, ``|X'| <= ‖L G₀² R‖ + 2δ ‖LG‖‖G‖‖GR‖`` and
+``‖L G³ R‖ <= ‖L G₀³ R‖ + 3δ ‖LG‖‖G‖²‖GR‖`` (sups on the arc on the right); or,
+when A_c is diagonalisable with a moderate eigenvector condition, from the
+partial fractions ``X = Σ aᵢ/(z - λᵢ)``: ``|X_z| <= Σ|aᵢ|/(dᵢ - δ)²`` and
+``|X_zz| <= Σ 2|aᵢ|/(dᵢ - δ)³``, ``dᵢ = |z₀ - λᵢ|`` (``X' = jz X_z``,
+``X'' = -z X_z - z² X_zz``), whichever is smaller.
+"""
+
+import numpy as np
+
+__all__ = ["LocalResolvent", "sups"]
+
+_EPS = np.finfo(float).eps
+_EPS_LD = float(np.finfo(np.longdouble).eps)
+
+
+def _partial_fractions(A, pairs):
+    """Poles of ``(zI - A)⁻¹`` and, for each ``(name, (L, R))``, the norms of the
+    residues of ``L (zI - A)⁻¹ R`` (inflated by 1e-6 for rounding); ``{}`` when A
+    is not safely diagonalisable (eigenvector condition above 1e6)."""
+    lam, V = np.linalg.eig(A)
+    if np.linalg.cond(V) > 1e6:
+        return lam, {}
+    Vi = np.linalg.inv(V)
+    res = {name: np.array([np.linalg.norm(np.outer(L @ V[:, i], Vi[i] @ R), 2)
+                           for i in range(len(lam))]) * (1 + 1e-6) for name, (L, R) in pairs}
+    return lam, res
+
+
+class LocalResolvent:
+    """P, q, r and u of one follower's loop, with their Taylor data (module docstring).
+
+    Parameters
+    ----------
+    problem : TrackingProblem
+        C̃ with one row, B̂ω with one column.
+    F : ndarray, shape (order, 1)
+    c : float
+        The shift: ``A_c = Â - c F C̃``.
+    u_scale : float
+        ``u = u_scale C̃ G F``.
+    """
+
+    def __init__(self, problem, F, c, u_scale=1.0):
+        self.A_c = problem.leader_A - c * F @ problem.C_tilde
+        self.B, self.C, self.Ct, self.F = problem.B_hat_w, problem.C, problem.C_tilde, F
+        self.u_scale = float(u_scale)
+        self._pairs = (("P", "C", "B", 1.0), ("q", "C", "F", 1.0), ("r", "Ct", "B", 1.0),
+                       ("u", "Ct", "F", self.u_scale))
+        mats = {"C": self.C, "Ct": self.Ct, "B": self.B, "F": self.F}
+        self.poles, self.residues = _partial_fractions(self.A_c, [
+            (name, (s * mats[L], mats[R])) for name, L, R, s in self._pairs])
+        self._norms = {k: np.linalg.norm(v, 2) for k, v in mats.items()}
+
+    def _inverse(self, R):
+        """G = R⁻¹ in long double and a bound on its relative error."""
+        n = R.shape[0]
+        sv = np.linalg.svd(R, compute_uv=False)
+        Rl, Gl = R.astype(np.clongdouble), np.linalg.inv(R).astype(np.clongdouble)
+        eye = np.eye(n, dtype=np.clongdouble)
+        for _ in range(2):                              # Newton-Schulz steps
+            Gl = Gl + Gl @ (eye - Rl @ Gl)
+        resid = float(np.sqrt((np.abs(eye - Rl @ Gl) ** 2).sum())) \
+            + 8 * _EPS_LD * sv[0] / sv[-1]
+        return Gl, 1.0 / sv[-1], resid
+
+    def data(self, w):
+        """The local quantities at ``e^{jw}`` and their Taylor data (a dict)."""
+        z = np.exp(1j * w)
+        Gl, g, resid = self._inverse(z * np.eye(self.A_c.shape[0]) - self.A_c)
+        G = Gl.astype(complex)
+        loc = {"w": w, "z": z, "g": g, "dist": np.abs(z - self.poles)}
+        mats = {"C": self.C, "Ct": self.Ct, "B": self.B, "F": self.F}
+        left = {"C": np.linalg.norm(self.C @ G, 2), "Ct": np.linalg.norm(self.Ct @ G)}
+        right = {}
+        for k in ("B", "F"):
+            G2R = G @ G @ mats[k]
+            right[k] = (np.linalg.norm(G @ mats[k]), G2R, G @ G2R)
+        for name, L, R, s in self._pairs:
+            X = s * (mats[L].astype(np.clongdouble) @ Gl @ mats[R].astype(np.clongdouble))
+            loc[name] = X[:, 0].astype(complex)
+            loc[name + "L"] = s * left[L]
+            loc[name + "R"] = right[R][0]
+            loc[name + "'"] = s * np.linalg.norm(mats[L] @ right[R][1])
+            loc[name + "''"] = s * np.linalg.norm(mats[L] @ right[R][2])
+            loc[name + "~"] = (s * self._norms[L] * self._norms[R] * g * 2 * resid
+                               + 2 * _EPS * np.linalg.norm(loc[name]))
+        loc["u_t"] = -1j * z * self.u_scale * complex((self.Ct @ right["F"][1])[0, 0])
+        return loc
+
+
+def sups(model, loc, name, delta):
+    """(sup |X|, sup |X'|, sup |X''|, max |X - X₀|) on the arc (module docstring);
+    None when neither bound applies."""
+    best = None
+    g0 = loc["g"]
+    if delta * g0 < 0.5:
+        f = 1.0 / (1.0 - delta * g0)
+        lg, gr, g1 = loc[name + "L"] * f, loc[name + "R"] * f, g0 * f
+        d1 = loc[name + "'"] + 2.0 * delta * lg * g1 * gr
+        best = (d1, d1 + 2.0 * (loc[name + "''"] + 3.0 * delta * lg * g1 * g1 * gr),
+                lg * loc[name + "R"])
+    if name in model.residues and np.all(loc["dist"] > delta):
+        a, gap = model.residues[name], loc["dist"] - delta
+        xz, xzz = np.sum(a / gap ** 2), np.sum(2.0 * a / gap ** 3)
+        pf = (xz, xz + xzz, xz)
+        best = pf if best is None else tuple(min(x, y) for x, y in zip(best, pf))
+    if best is None:
+        return None
+    change = delta * best[2] + loc[name + "~"]
+    return np.linalg.norm(loc[name]) + change, best[0], best[1], change
