@@ -119,3 +119,63 @@ def test_unstable_platoon_is_inf():
     prob = _platoon(40)
     res = directed_network_norm(prob, 40 * F_PAPER, route="platoon")
     assert res.value == np.inf
+
+
+# -- corners found by a review: zeros of the link transfer, peaks at ω = 0, the float range
+
+def _leader_platoon(A_hat, n):
+    """A two-state leader with C̃ = e_last, on a platoon of n cars."""
+    return ht.TrackingProblem(np.asarray(A_hat, float), 1, [[0.5]], [[1.5]],
+                              platoon_adjacency(n), [[1.0]], np.array([[1.0, 1.0]]), h=0.2,
+                              require_undirected=False)
+
+
+def _placed(prob, poles):
+    """F with ``Â - (1 - λ) F C̃`` at `poles`."""
+    from scipy.signal import place_poles
+
+    lam, _ = platoon_structure(prob.D_breve)
+    Ct = prob.C_tilde
+    return place_poles(prob.leader_A.T, ((1 - lam) * Ct).T, poles).gain_matrix.T
+
+
+def test_zero_of_the_link_transfer_on_the_circle():
+    """u = μ C̃ G F vanishes at ω = π: the phase is undefined there, the sweep still closes."""
+    prob = _platoon(6)
+    lam, mu = platoon_structure(prob.D_breve)
+    v = (prob.C_tilde @ np.linalg.inv(-np.eye(3) - prob.leader_A)).ravel()
+    F = F_PAPER - np.outer(v, v @ F_PAPER) / (v @ v)
+    assert abs(PlatoonTransfer(prob, F, lam, mu).local(np.pi)["rho"]) < 1e-12
+    low, up, _, _, _ = platoon_norm(prob, F, lam, mu)
+    ref = _ab13dd(prob, F)
+    assert np.isfinite(up) and low <= ref * (1 + 1e-9) and ref <= up * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("pole", [0.999, 0.99999])
+def test_peak_at_zero_frequency(pole):
+    """A pole near z = 1 puts the peak at ω = 0, sharper than any grid point."""
+    prob = _leader_platoon([[0.9, 0.0], [1.0, 0.5]], 5)
+    F = _placed(prob, [pole, 0.3])
+    lam, mu = platoon_structure(prob.D_breve)
+    low, up, _, _, _ = platoon_norm(prob, F, lam, mu)
+    ref = _dense_sigma(prob, F, 0.0)
+    assert np.isfinite(up) and low <= ref * (1 + 1e-9) <= up * (1 + 2e-9)
+
+
+def test_proof_is_scale_free():
+    """With C scaled by 1e154, τ² overflows: the proof still never accepts τ < σ."""
+    base = _platoon(30)
+    prob = ht.TrackingProblem(base.leader_A, 1, base.follower_A, base.B_w, base.adjacency,
+                              base.E, base.C * 1e154, h=base.h, require_undirected=False)
+    tr = PlatoonTransfer(prob, F_PAPER, *platoon_structure(prob.D_breve))
+    for w in (0.0213, 1.0):
+        loc = tr.local(w)
+        s = tr.sigma(loc)
+        assert not tr.proves(loc, 0.999 * s)
+
+
+def test_norm_beyond_the_float_range_is_a_bracket():
+    """A link gain of 3.45 over 600 cars: the norm exceeds 1e308; no crash, no claim."""
+    prob = _leader_platoon([[0.9, 0.0], [1.0, 0.5]], 600)
+    res = directed_network_norm(prob, _placed(prob, [0.6, -0.6]), route="platoon")
+    assert res.kind == "bracket" and res.upper == np.inf and res.lower > 1e300

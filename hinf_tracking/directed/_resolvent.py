@@ -5,7 +5,7 @@ With ``A_c = Â - c F C̃`` (Schur) and ``G(z) = (zI - A_c)⁻¹``, every local
 quantity is ``X = s L G R``: ``P = C G B̂ω``, ``q = C G F``, ``r = C̃ G B̂ω`` and
 ``u = s C̃ G F``.  :meth:`LocalResolvent.data` gives each at ``z = e^{jω}`` with
 G refined in long double (two Newton-Schulz steps; the residual bounds G's
-error, carried into the allowance ``X~``), and the norms that bound its
+error, carried into the allowance ``X~``; z, A_c and R are formed in long double), and the norms that bound its
 derivatives on an arc (:func:`sups`).
 
 On the arc ``|ω - ω₀| <= δ``, with ``g₀ = ‖G(z₀)‖`` and ``δ g₀ < 1/2``, the
@@ -29,14 +29,16 @@ _EPS_LD = float(np.finfo(np.longdouble).eps)
 
 def _partial_fractions(A, pairs):
     """Poles of ``(zI - A)⁻¹`` and, for each ``(name, (L, R))``, the norms of the
-    residues of ``L (zI - A)⁻¹ R`` (inflated by 1e-6 for rounding); ``{}`` when A
-    is not safely diagonalisable (eigenvector condition above 1e6)."""
+    residues of ``L (zI - A)⁻¹ R``, inflated for rounding by ``1e-6 + 100 ε cond(V)²``;
+    ``{}`` when A is not safely diagonalisable (eigenvector condition above 1e4)."""
     lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) > 1e6:
+    cond = np.linalg.cond(V)
+    if not cond <= 1e4:
         return lam, {}
     Vi = np.linalg.inv(V)
+    grow = 1 + 1e-6 + 100 * _EPS * cond * cond
     res = {name: np.array([np.linalg.norm(np.outer(L @ V[:, i], Vi[i] @ R), 2)
-                           for i in range(len(lam))]) * (1 + 1e-6) for name, (L, R) in pairs}
+                           for i in range(len(lam))]) * grow for name, (L, R) in pairs}
     return lam, res
 
 
@@ -48,14 +50,18 @@ class LocalResolvent:
     problem : TrackingProblem
         C̃ with one row, B̂ω with one column.
     F : ndarray, shape (order, 1)
-    c : float
-        The shift: ``A_c = Â - c F C̃``.
+    d : float
+        The shift is ``c = 1 - d``: ``A_c = Â - (1 - d) F C̃`` (formed in long
+        double, so it matches a coupling matrix built from d exactly).
     u_scale : float
         ``u = u_scale C̃ G F``.
     """
 
-    def __init__(self, problem, F, c, u_scale=1.0):
-        self.A_c = problem.leader_A - c * F @ problem.C_tilde
+    def __init__(self, problem, F, d, u_scale=1.0):
+        ld = np.longdouble
+        self._A_ld = problem.leader_A.astype(ld) - (ld(1) - ld(d)) * (
+            F.astype(ld) @ problem.C_tilde.astype(ld))
+        self.A_c = self._A_ld.astype(float)
         self.B, self.C, self.Ct, self.F = problem.B_hat_w, problem.C, problem.C_tilde, F
         self.u_scale = float(u_scale)
         self._pairs = (("P", "C", "B", 1.0), ("q", "C", "F", 1.0), ("r", "Ct", "B", 1.0),
@@ -65,11 +71,15 @@ class LocalResolvent:
             (name, (s * mats[L], mats[R])) for name, L, R, s in self._pairs])
         self._norms = {k: np.linalg.norm(v, 2) for k, v in mats.items()}
 
-    def _inverse(self, R):
-        """G = R⁻¹ in long double and a bound on its relative error."""
-        n = R.shape[0]
+    def _inverse(self, w):
+        """``G = (e^{jw} I - A_c)⁻¹`` in long double (z and R formed in long double
+        too) and a bound on its relative error."""
+        n = self.A_c.shape[0]
+        z = np.exp(1j * np.longdouble(w))
+        Rl = z * np.eye(n, dtype=np.clongdouble) - self._A_ld
+        R = Rl.astype(complex)
         sv = np.linalg.svd(R, compute_uv=False)
-        Rl, Gl = R.astype(np.clongdouble), np.linalg.inv(R).astype(np.clongdouble)
+        Gl = np.linalg.inv(R).astype(np.clongdouble)
         eye = np.eye(n, dtype=np.clongdouble)
         for _ in range(2):                              # Newton-Schulz steps
             Gl = Gl + Gl @ (eye - Rl @ Gl)
@@ -80,7 +90,7 @@ class LocalResolvent:
     def data(self, w):
         """The local quantities at ``e^{jw}`` and their Taylor data (a dict)."""
         z = np.exp(1j * w)
-        Gl, g, resid = self._inverse(z * np.eye(self.A_c.shape[0]) - self.A_c)
+        Gl, g, resid = self._inverse(w)
         G = Gl.astype(complex)
         loc = {"w": w, "z": z, "g": g, "dist": np.abs(z - self.poles)}
         mats = {"C": self.C, "Ct": self.Ct, "B": self.B, "F": self.F}

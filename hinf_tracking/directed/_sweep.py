@@ -46,16 +46,22 @@ def sweep(tr, low, at, rtol, max_steps):
     when `max_steps` arcs (or an arc narrower than 1e-15) did not suffice."""
     gamma = low * (1.0 + rtol)
     left = _endpoint(tr, 0.0, gamma)
+    if left["s"] is not None and left["s"] > low:
+        low, at, gamma = left["s"], 0.0, left["s"] * (1.0 + rtol)
     a, delta, steps = 0.0, 1e-4, 0
     while a < np.pi and steps < max_steps and delta > 1e-15:
         steps += 1
         b = min(a + 2.0 * delta, np.pi)
         half = 0.5 * (b - a)
         need = gamma - 2.0 * tr.remainder(tr.local(a + half), half, left)
-        if left["tau"] > need:
+        if left["tau"] > need and np.isfinite(need):
             if left["s"] is None:
                 left["s"] = tr.sigma(left["loc"])
-            left = _endpoint(tr, a, need, left["loc"], left["s"])
+                if left["s"] > low:
+                    low, at, gamma = left["s"], a, left["s"] * (1.0 + rtol)
+            again = _endpoint(tr, a, need, left["loc"], left["s"])
+            if again["tau"] <= need:                   # keep the old proof otherwise
+                left = again
         if left["tau"] > need:
             delta *= 0.25
             continue

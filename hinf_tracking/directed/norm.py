@@ -186,7 +186,11 @@ def _platoon(problem, F, shape, rtol, t0):
     stab = directed_stability(problem, F)
     if stab.stable is False:
         return _unstable(problem, F, stab, t0)
-    low, upper, w, evaluations, steps = platoon_norm(problem, F, *shape, rtol=rtol)
+    try:
+        low, upper, w, evaluations, steps = platoon_norm(problem, F, *shape, rtol=rtol)
+    except OverflowError as exc:                 # the norm is beyond the float range
+        return DirectedNorm("bracket", float(np.finfo(float).max), float("inf"), float("nan"),
+                            "platoon", time.perf_counter() - t0, 0, f"none ({exc})", stab.how)
     kind = "exact" if upper <= low * (1 + rtol) else "bracket"
     source = (f"Toeplitz sweep of [0, pi] in {steps} arcs" if np.isfinite(upper)
               else f"none (the Toeplitz sweep stopped after {steps} arcs)")

@@ -89,7 +89,7 @@ class PlatoonTransfer:
     def __init__(self, problem, F, lam, mu):
         self.n = int(problem.n_followers)
         self.mu = float(mu)
-        self.model = LocalResolvent(problem, F, 1.0 - lam, u_scale=mu)
+        self.model = LocalResolvent(problem, F, lam, u_scale=mu)
         self.evaluations = 0
         self._v = None
         self._k = np.arange(self.n - 1, dtype=float)
@@ -136,6 +136,9 @@ class PlatoonTransfer:
         """A Rayleigh quotient of σ_max(T(e^{jω})): a lower bound (Lanczos, tol 1e-11)."""
         self.evaluations += 1
         n, scale = self.n, abs(loc["zeta"]) + self.geometric(loc["rho"])
+        if not np.isfinite(scale) or not np.isfinite(loc["c"]):
+            raise OverflowError("the platoon's transfer matrix exceeds the float range "
+                                f"(link gain {loc['rho']:.6g} over {n} cars)")
         op = spla.LinearOperator((n, n), dtype=complex, matvec=lambda x: self._matvec(
             loc, self._matvec(loc, np.ravel(x), scale), scale, adjoint=True))
         if n <= DENSE_SIGMA_MAX:
@@ -156,11 +159,13 @@ class PlatoonTransfer:
     def proves(self, loc, tau):
         """True when ``σ_max <= τ`` is proven for the computed quantities of `loc`:
         the cheap bound, else a Cholesky factorisation (module docstring)."""
-        m2 = (tau * tau - loc["rest"]) / loc["c"] if loc["c"] > 0 else np.inf
-        if m2 <= 0:
-            return False
         if self.cheap(loc) <= tau:
             return True
+        if not loc["c"] > 0:
+            return False
+        m2 = (tau / np.sqrt(loc["c"])) ** 2 - loc["rest"] / loc["c"]
+        if not 0 < m2 < np.inf:
+            return False
         if self.n > PLATOON_DENSE_MAX:
             return False
         H, size = self._gram(loc)
@@ -192,7 +197,7 @@ class PlatoonTransfer:
 def _peak(tr):
     """The largest value on a grid of [0, π] (points whose cheap bound is below the
     best value are not evaluated), its maxima refined by Brent's method."""
-    grid = np.concatenate([np.geomspace(1e-6, 0.1, _GRID // 2),
+    grid = np.concatenate([[0.0], np.geomspace(1e-6, 0.1, _GRID // 2),
                            np.linspace(0.1, np.pi, _GRID // 2)])
     locs = [tr.local(w) for w in grid]
     cheap = np.array([tr.cheap(loc) for loc in locs])
@@ -219,8 +224,14 @@ def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
     because ``t ↦ ‖T̃₀ + t T̃₁‖`` is convex (its maximum on the arc is at an
     end).  ``upper = lower (1 + rtol)`` once [0, π] is covered; inf when
     `max_steps` steps did not suffice.
+
+    Raises
+    ------
+    OverflowError
+        The transfer matrix is beyond the float range (ρ^N overflows).
     """
     tr = PlatoonTransfer(problem, F, lam, mu)
-    low, at = _peak(tr)
-    low, upper, at, steps = sweep(tr, low, at, rtol, max_steps)
+    with np.errstate(over="ignore", invalid="ignore"):   # ρ^N beyond the float range: checked
+        low, at = _peak(tr)
+        low, upper, at, steps = sweep(tr, low, at, rtol, max_steps)
     return low, upper, at, tr.evaluations, steps
