@@ -1,5 +1,5 @@
-"""The 3 × 3 resolvent data shared by the structured network-norm routes
-(:mod:`hinf_tracking.directed.platoon`, :mod:`hinf_tracking.directed.coupling`).
+"""The 3 × 3 resolvent data of the platoon route (:mod:`hinf_tracking.directed.platoon`),
+kept apart from it: it describes one follower's loop, not the platoon.
 
 With ``A_c = Â - c F C̃`` (Schur) and ``G(z) = (zI - A_c)⁻¹``, every local
 quantity is ``X = s L G R``: ``P = C G B̂ω``, ``q = C G F``, ``r = C̃ G B̂ω`` and
@@ -52,7 +52,7 @@ class LocalResolvent:
     F : ndarray, shape (order, 1)
     d : float
         The shift is ``c = 1 - d``: ``A_c = Â - (1 - d) F C̃`` (formed in long
-        double, so it matches a coupling matrix built from d exactly).
+        double, so it matches ``1 - d`` in D̆'s coupling exactly).
     u_scale : float
         ``u = u_scale C̃ G F``.
     """

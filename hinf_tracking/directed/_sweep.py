@@ -1,5 +1,5 @@
-"""The proven sweep of [0, π] shared by the structured network-norm routes
-(:mod:`hinf_tracking.directed.platoon`, :mod:`hinf_tracking.directed.coupling`).
+"""The proven sweep of [0, π] of the platoon route (:mod:`hinf_tracking.directed.platoon`),
+written against a small interface so that any transfer with these bounds can use it.
 
 A route's transfer object ``tr`` gives, at a frequency ω: ``tr.local(ω)`` (its
 local data), ``tr.sigma(loc)`` (a Rayleigh quotient of σ_max, a lower bound),
