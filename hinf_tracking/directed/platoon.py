@@ -64,7 +64,7 @@ _GRID = 160
 
 
 def platoon_structure(D):
-    """``(λ, μ)`` when ``D = λI + μS`` exactly (μ != 0, N >= 2), else None."""
+    """``(λ, μ)`` when ``D = λI + μS`` exactly (μ > 0, N >= 2), else None."""
     D = D.toarray() if hasattr(D, "toarray") else np.asarray(D, dtype=float)
     n = D.shape[0]
     if n < 2:
@@ -139,12 +139,12 @@ class PlatoonTransfer:
         if not np.isfinite(scale) or not np.isfinite(loc["c"]):
             raise OverflowError("the platoon's transfer matrix exceeds the float range "
                                 f"(link gain {loc['rho']:.6g} over {n} cars)")
-        op = spla.LinearOperator((n, n), dtype=complex, matvec=lambda x: self._matvec(
-            loc, self._matvec(loc, np.ravel(x), scale), scale, adjoint=True))
         if n <= DENSE_SIGMA_MAX:
             v = sla.eigh(self._gram(loc)[0] / (scale * scale), subset_by_index=[n - 1, n - 1],
                          check_finite=False)[1][:, 0]
         else:
+            op = spla.LinearOperator((n, n), dtype=complex, matvec=lambda x: self._matvec(
+                loc, self._matvec(loc, np.ravel(x), scale), scale, adjoint=True))
             v0 = self._v if self._v is not None else np.ones(n, dtype=complex)
             v = spla.eigsh(op, k=1, which="LA", v0=v0, tol=1e-11, ncv=min(n, 32))[1][:, 0]
         self._v = v
@@ -152,9 +152,11 @@ class PlatoonTransfer:
         return float(np.hypot(np.sqrt(loc["c"]) * m, np.sqrt(loc["rest"])))
 
     def cheap(self, loc):
-        """A proven bound on σ_max(T(e^{jω})) by ``‖K_ρ + ζI‖ <= |ζ| + Σρ^k`` (O(N))."""
+        """A proven bound on σ_max(T(e^{jω})) by ``‖K_ρ + ζI‖ <= |ζ| + Σρ^k`` (O(N);
+        the sum's rounding is at most N ε of it)."""
         m = abs(loc["zeta"]) + self.geometric(loc["rho"])
-        return float(np.hypot(np.sqrt(loc["c"]) * m, np.sqrt(loc["rest"])) * (1 + 8 * _EPS))
+        grow = 1 + (self.n + 8) * _EPS
+        return float(np.hypot(np.sqrt(loc["c"]) * m, np.sqrt(loc["rest"])) * grow)
 
     def proves(self, loc, tau):
         """True when ``σ_max <= τ`` is proven for the computed quantities of `loc`:
