@@ -52,8 +52,11 @@ from ._sweep import sweep
 __all__ = ["platoon_structure", "PlatoonTransfer", "platoon_norm", "PLATOON_DENSE_MAX"]
 
 #: largest platoon proven by the Cholesky test (O(N³) per test); above, only the
-#: cheap bound ``|ζ| + Σρ^k`` is used (the upper end may then stay a bracket)
+#: cheap bound ``|ζ| + Σρ^k`` is used (the upper end is then a bracket)
 PLATOON_DENSE_MAX = 3000
+#: above PLATOON_DENSE_MAX, the relative widths tried in turn when the sweep at
+#: `rtol` cannot close on the cheap bound alone (the upper end is then a bracket)
+LOOSE_LEVELS = (1.0, 3.0, 10.0)
 #: largest platoon whose σ_max comes from a dense eigensolver of the closed-form
 #: Gram matrix (faster than Lanczos there; both give a Rayleigh quotient)
 DENSE_SIGMA_MAX = 200
@@ -209,7 +212,7 @@ def _peak(tr):
             break
         vals[k] = tr.sigma(locs[k])
     best, at = float(vals.max()), float(grid[vals.argmax()])
-    for k in np.argsort(vals)[::-1][:3]:
+    for k in [k for k in np.argsort(vals)[::-1][:3] if vals[k] > 0]:     # evaluated ones
         a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
         res = minimize_scalar(lambda w: -tr.sigma(tr.local(w)), bounds=(a, b),
                               method="bounded", options={"xatol": 1e-12 * max(b, 1e-3)})
@@ -225,7 +228,9 @@ def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
     below ``γ - 2R`` with R the Taylor remainder of :mod:`._platoon_bounds`,
     because ``t ↦ ‖T̃₀ + t T̃₁‖`` is convex (its maximum on the arc is at an
     end).  ``upper = lower (1 + rtol)`` once [0, π] is covered; inf when
-    `max_steps` steps did not suffice.
+    `max_steps` steps did not suffice.  Above :data:`PLATOON_DENSE_MAX` cars
+    (no Cholesky test) a failed sweep is repeated at the looser widths of
+    :data:`LOOSE_LEVELS`: a proven bracket ``[lower, lower (1 + w)]``.
 
     Raises
     ------
@@ -236,4 +241,9 @@ def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
     with np.errstate(over="ignore", invalid="ignore"):   # ρ^N beyond the float range: checked
         low, at = _peak(tr)
         low, upper, at, steps = sweep(tr, low, at, rtol, max_steps)
+        for loose in (LOOSE_LEVELS if tr.n > PLATOON_DENSE_MAX else ()):
+            if np.isfinite(upper) or loose <= rtol:
+                continue
+            low, upper, at, more = sweep(tr, low, at, loose, max_steps)
+            steps += more
     return low, upper, at, tr.evaluations, steps
