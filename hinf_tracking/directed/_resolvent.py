@@ -5,8 +5,8 @@ With ``A_c = Â - c F C̃`` (Schur) and ``G(z) = (zI - A_c)⁻¹``, every local
 quantity is ``X = s L G R``: ``P = C G B̂ω``, ``q = C G F``, ``r = C̃ G B̂ω`` and
 ``u = s C̃ G F``.  :meth:`LocalResolvent.data` gives each at ``z = e^{jω}`` with
 G refined in long double (two Newton-Schulz steps; the residual bounds G's
-error, carried into the allowance ``X~``; z, A_c and R are formed in long double), and the norms that bound its
-derivatives on an arc (:func:`sups`).
+error, carried into the allowance ``X~``; z, A_c and R are formed in long
+double), and the norms that bound its derivatives on an arc (:func:`sups`).
 
 On the arc ``|ω - ω₀| <= δ``, with ``g₀ = ‖G(z₀)‖`` and ``δ g₀ < 1/2``, the
 resolvent identity gives ``‖L G(z)‖ <= ‖L G₀‖ / (1 - δ g₀)`` (and the same for
