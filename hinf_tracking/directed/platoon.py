@@ -29,7 +29,7 @@ Every frequency costs O(N) (a first-order recursion per product with K_ρ):
   O(N²); factorisation O(N³), with the rounding of the entries and Demmel's
   allowance for the factorisation).  A second-order bound matters: near the
   peak a first-order (Lipschitz) one needed 10⁴ arcs at 10 cars; this needs
-  100-150 at 10 to 1,000 cars.
+  120-165 at 10 to 1,000 cars.
 
 The platoon's norm grows as ρ_max^N (4 % per car with the paper's leader and
 printed F); the level-set pencil of the stacked system is too ill-conditioned
