@@ -181,11 +181,9 @@ def _platoon_shape(problem):
     return platoon_structure(problem.D_breve)
 
 
-def _platoon(problem, F, shape, rtol, t0):
-    """The platoon route (:mod:`hinf_tracking.directed.platoon`)."""
-    stab = directed_stability(problem, F)
-    if stab.stable is False:
-        return _unstable(problem, F, stab, t0)
+def _platoon(problem, F, shape, rtol, t0, stab):
+    """The platoon route (:mod:`hinf_tracking.directed.platoon`) of a network not
+    proven unstable (`stab`)."""
     try:
         low, upper, w, evaluations, steps = platoon_norm(problem, F, *shape, rtol=rtol)
     except OverflowError as exc:                 # the norm is beyond the float range
@@ -198,11 +196,9 @@ def _platoon(problem, F, shape, rtol, t0):
                         "platoon", time.perf_counter() - t0, evaluations, source, stab.how)
 
 
-def _periodic(problem, F, p, tol, t0):
-    """The Bloch route (:mod:`hinf_tracking.directed.periodic`)."""
-    stab = directed_stability(problem, F)
-    if stab.stable is False:
-        return _unstable(problem, F, stab, t0)
+def _periodic(problem, F, p, tol, t0, stab):
+    """The Bloch route (:mod:`hinf_tracking.directed.periodic`) of a network not
+    proven unstable (`stab`)."""
     value, w, systems = periodic_norm(problem, F, p, tol)
     how = stab.how if stab.stable else ("the stability rule of hinf_tracking.lti.norms on "
                                         "every Bloch system")
@@ -211,14 +207,12 @@ def _periodic(problem, F, p, tol, t0):
                         f"(D_breve invariant under i -> i + {p})", how)
 
 
-def _sparse(problem, F, rtol, t0, certify, level_set_states, fallback_states=0):
-    """The sparse route; None (for the direct route) when the level-set test does
-    not apply and the network has at most `fallback_states` states."""
+def _sparse(problem, F, rtol, t0, certify, level_set_states, fallback_states, stab):
+    """The sparse route of a network not proven unstable (`stab`); None (for the
+    direct route) when the level-set test does not apply and the network has at
+    most `fallback_states` states."""
     from .certificate import disk_certificate
 
-    stab = directed_stability(problem, F)
-    if stab.stable is False:
-        return _unstable(problem, F, stab, t0)
     states = problem.n_followers * problem.order
     level_set = bool(stab.stable) and states <= level_set_states \
         and stab.multiplicity <= LEVEL_SET_MULTIPLICITY
@@ -330,22 +324,26 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
     if route == "direct" or (route == "auto" and states <= max_direct_states):
         return _direct(problem, F, tol, t0)
     shape = _platoon_shape(problem) if route in ("auto", "platoon") else None
-    if shape is not None:
-        return _platoon(problem, F, shape, rtol, t0)
-    period = cyclic_period(problem.D_breve) if route in ("auto", "periodic") else None
-    if period is not None:
-        return _periodic(problem, F, period, tol, t0)
-    if route == "periodic":
+    period = cyclic_period(problem.D_breve) \
+        if shape is None and route in ("auto", "periodic") else None
+    if route == "periodic" and period is None:
         raise ParameterError("route='periodic' needs D_breve unchanged by relabelling "
                              f"follower i as i + p (mod N) for some p <= {PERIOD_MAX} "
                              "dividing N; got another graph (use route='auto' or 'sparse')")
-    if route == "platoon":
+    if route == "platoon" and shape is None:
         raise ParameterError("route='platoon' needs D_breve = lam I + mu S (an equal-weight "
                              "predecessor-following platoon), C_tilde with one row and "
                              "B_hat_w with one column; got another graph or shape "
                              "(use route='auto' or 'sparse')")
+    stab = directed_stability(problem, F)             # every route below needs it
+    if stab.stable is False:
+        return _unstable(problem, F, stab, t0)
+    if shape is not None:
+        return _platoon(problem, F, shape, rtol, t0, stab)
+    if period is not None:
+        return _periodic(problem, F, period, tol, t0, stab)
     fallback = DIRECT_FALLBACK_STATES if route == "auto" else 0
-    res = _sparse(problem, F, rtol, t0, bool(certify), level_set_states, fallback)
+    res = _sparse(problem, F, rtol, t0, bool(certify), level_set_states, fallback, stab)
     if res is None or (res.kind == "bracket" and states <= fallback):
         return _direct(problem, F, tol, t0)
     return res
