@@ -66,7 +66,7 @@ class LocalResolvent:
         self.u_scale = float(u_scale)
         self._pairs = (("P", "C", "B", 1.0), ("q", "C", "F", 1.0), ("r", "Ct", "B", 1.0),
                        ("u", "Ct", "F", self.u_scale))
-        mats = {"C": self.C, "Ct": self.Ct, "B": self.B, "F": self.F}
+        self._mats = mats = {"C": self.C, "Ct": self.Ct, "B": self.B, "F": self.F}
         self.poles, self.residues = _partial_fractions(self.A_c, [
             (name, (s * mats[L], mats[R])) for name, L, R, s in self._pairs])
         self._norms = {k: np.linalg.norm(v, 2) for k, v in mats.items()}
@@ -93,7 +93,7 @@ class LocalResolvent:
         Gl, g, resid = self._inverse(w)
         G = Gl.astype(complex)
         loc = {"w": w, "z": z, "g": g, "dist": np.abs(z - self.poles)}
-        mats = {"C": self.C, "Ct": self.Ct, "B": self.B, "F": self.F}
+        mats = self._mats
         left = {"C": np.linalg.norm(self.C @ G, 2), "Ct": np.linalg.norm(self.Ct @ G)}
         right = {}
         for k in ("B", "F"):

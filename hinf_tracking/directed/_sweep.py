@@ -28,8 +28,9 @@ def _endpoint(tr, w, target, loc=None, s=None):
     loc = tr.local(w) if loc is None else loc
     if s is None:
         cheap = tr.cheap(loc)
-        if cheap + tr.rounding(loc, cheap) <= target:
-            return {"loc": loc, "s": None, "tau": cheap + tr.rounding(loc, cheap)}
+        cheap += tr.rounding(loc, cheap)
+        if cheap <= target:
+            return {"loc": loc, "s": None, "tau": cheap}
         s = tr.sigma(loc)
     out = {"loc": loc, "s": s, "tau": np.inf}
     for frac in (0.05, 0.5):
@@ -44,21 +45,27 @@ def sweep(tr, low, at, rtol, max_steps):
     """``(lower, upper, ω_peak, steps)`` from the lower end `low` at `at`
     (module docstring); ``upper = lower (1 + rtol)`` once [0, π] is covered, inf
     when `max_steps` arcs (or an arc narrower than 1e-15) did not suffice."""
-    gamma = low * (1.0 + rtol)
-    left = _endpoint(tr, 0.0, gamma)
-    if left["s"] is not None and left["s"] > low:
-        low, at, gamma = left["s"], 0.0, left["s"] * (1.0 + rtol)
+    best = {"low": low, "at": at}
+
+    def gamma():                           # the level to prove: rises with the lower end
+        return best["low"] * (1.0 + rtol)
+
+    def found(s, w):                       # a Rayleigh value: a lower end
+        if s is not None and s > best["low"]:
+            best.update(low=s, at=w)
+
+    left = _endpoint(tr, 0.0, gamma())
+    found(left["s"], 0.0)
     a, delta, steps = 0.0, 1e-4, 0
     while a < np.pi and steps < max_steps and delta > 1e-15:
         steps += 1
         b = min(a + 2.0 * delta, np.pi)
         half = 0.5 * (b - a)
-        need = gamma - 2.0 * tr.remainder(tr.local(a + half), half, left)
+        need = gamma() - 2.0 * tr.remainder(tr.local(a + half), half, left)
         if left["tau"] > need and np.isfinite(need):
             if left["s"] is None:
                 left["s"] = tr.sigma(left["loc"])
-                if left["s"] > low:
-                    low, at, gamma = left["s"], a, left["s"] * (1.0 + rtol)
+                found(left["s"], a)
             again = _endpoint(tr, a, need, left["loc"], left["s"])
             if again["tau"] <= need:                   # keep the old proof otherwise
                 left = again
@@ -66,10 +73,9 @@ def sweep(tr, low, at, rtol, max_steps):
             delta *= 0.25
             continue
         right = _endpoint(tr, b, need)
-        if right["s"] is not None and right["s"] > low:
-            low, at, gamma = right["s"], b, right["s"] * (1.0 + rtol)
+        found(right["s"], b)
         if right["tau"] <= need:
             a, left, delta = b, right, 2.0 * half
         else:
             delta = 0.25 * half
-    return low, (gamma if a >= np.pi else np.inf), at, steps
+    return best["low"], (gamma() if a >= np.pi else np.inf), best["at"], steps
