@@ -72,6 +72,20 @@ def leader_problem(adjacency, h=0.2, **kw):
 
 # -- directed follower graphs (Theorem 1 does not apply) ---------------------------
 
+def stacked_ab13dd(prob, F, tol=1e-12):
+    """AB13DD on the dense stacked system (13), built here from its definition:
+    the reference of every directed network-norm route."""
+    from hinf_tracking.lti.norms import hinfnorm_abcd
+
+    n1 = prob.n_followers
+    D = prob.D_breve.toarray() if hasattr(prob.D_breve, "toarray") else prob.D_breve
+    FC = F @ prob.C_tilde
+    A = np.kron(np.eye(n1), prob.leader_A) - np.kron(np.eye(n1) - D, FC)
+    B = np.kron(np.eye(n1), prob.B_hat_w)
+    C = np.kron(np.eye(n1), prob.C)
+    return hinfnorm_abcd(A, B, C, np.zeros((C.shape[0], B.shape[1])), prob.dt, tol)[0]
+
+
 @pytest.fixture(params=["platoon", "ring", "random"])
 def directed_problem(request):
     """The paper's leader on a canonical directed graph of 8 followers."""

@@ -11,6 +11,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import hinf_tracking as ht
+from conftest import stacked_ab13dd
 from hinf_tracking.analysis.stacked import stacked_state_matrix
 from hinf_tracking.directed import (certify_disk, directed_eigenvalues,
                                     directed_network_norm, directed_ring_adjacency,
@@ -18,7 +19,6 @@ from hinf_tracking.directed import (certify_disk, directed_eigenvalues,
                                     random_directed_adjacency, spectral_disk, tune_directed)
 from hinf_tracking.exceptions import (CertificateError, GraphError, InfeasibleError,
                                       InputTypeError, ParameterError, SpanningTreeError)
-from hinf_tracking.lti.norms import hinfnorm_abcd
 
 PAPER = ht.paper_example()
 F_PAPER = np.array(ht.PAPER_PRINTED["F"])
@@ -29,14 +29,8 @@ def _directed(adj):
 
 
 def _direct_reference(prob, F):
-    """AB13DD on the dense stacked system, built here from its definition."""
-    n1 = prob.n_followers
-    D = prob.D_breve.toarray() if hasattr(prob.D_breve, "toarray") else prob.D_breve
-    FC = F @ prob.C_tilde
-    A = np.kron(np.eye(n1), prob.leader_A) - np.kron(np.eye(n1) - D, FC)
-    B = np.kron(np.eye(n1), prob.B_hat_w)
-    C = np.kron(np.eye(n1), prob.C)
-    return hinfnorm_abcd(A, B, C, np.zeros((C.shape[0], B.shape[1])), True)[0]
+    """AB13DD on the dense stacked system, built from its definition (conftest)."""
+    return stacked_ab13dd(prob, F, tol=1e-10)
 
 
 # -- the network norm ------------------------------------------------------------------

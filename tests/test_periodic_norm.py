@@ -1,6 +1,6 @@
 """The periodic (Bloch) route of the directed network norm (hinf_tracking.directed.periodic).
 
-The reference is AB13DD on the dense stacked system, computed here; no number is
+The reference is AB13DD on the dense stacked system (conftest.stacked_ab13dd); no number is
 copied from the paper or the issue.
 """
 
@@ -10,12 +10,11 @@ import scipy.sparse as sp
 from hypothesis import given, settings, strategies as st
 
 import hinf_tracking as ht
-from hinf_tracking.analysis.stacked import stacked_matrices
+from conftest import stacked_ab13dd
 from hinf_tracking.directed import (directed_network_norm, directed_ring_adjacency,
                                     platoon_adjacency, random_directed_adjacency)
 from hinf_tracking.directed.periodic import cyclic_period, periodic_norm
 from hinf_tracking.exceptions import ParameterError
-from hinf_tracking.lti.norms import hinfnorm_abcd
 
 PAPER = ht.paper_example()
 F_PAPER = np.array(ht.PAPER_PRINTED["F"], dtype=float).reshape(-1, 1)
@@ -24,9 +23,6 @@ F_PAPER = np.array(ht.PAPER_PRINTED["F"], dtype=float).reshape(-1, 1)
 def _problem(adj):
     return PAPER.replace(adjacency=adj, require_undirected=False)
 
-
-def _ab13dd(prob, F):
-    return hinfnorm_abcd(*stacked_matrices(prob, F), prob.dt, 1e-12)[0]
 
 
 def _periodic_digraph(period, blocks, seed):
@@ -68,7 +64,7 @@ def test_generated_periodic_digraphs_match_ab13dd(period, blocks, seed, scale):
     F = F_PAPER * scale
     value, _, systems = periodic_norm(prob, F, p)
     assert systems == prob.n_followers // p // 2 + 1
-    ref = _ab13dd(prob, F)
+    ref = stacked_ab13dd(prob, F)
     if np.isinf(ref):
         assert np.isinf(value)
     else:
@@ -79,7 +75,7 @@ def test_auto_takes_the_periodic_route():
     prob = _problem(directed_ring_adjacency(60, n_pins=6))
     res = directed_network_norm(prob, F_PAPER)
     assert res.route == "periodic" and res.kind == "exact"
-    assert res.value == pytest.approx(_ab13dd(prob, F_PAPER), rel=1e-8)
+    assert res.value == pytest.approx(stacked_ab13dd(prob, F_PAPER), rel=1e-8)
 
 
 def test_route_periodic_refuses_other_graphs():

@@ -10,13 +10,13 @@ import pytest
 from hypothesis import assume, given, settings, strategies as st
 
 import hinf_tracking as ht
+from conftest import stacked_ab13dd
 from hinf_tracking.analysis.stacked import stacked_matrices
 from hinf_tracking.directed import (directed_network_norm, directed_ring_adjacency,
                                     platoon_adjacency)
 from hinf_tracking.directed._platoon_bounds import k_bound, remainder
 from hinf_tracking.directed.platoon import PlatoonTransfer, platoon_norm, platoon_structure
 from hinf_tracking.exceptions import ParameterError
-from hinf_tracking.lti.norms import hinfnorm_abcd
 
 PAPER = ht.paper_example()
 F_PAPER = np.array(ht.PAPER_PRINTED["F"], dtype=float).reshape(-1, 1)
@@ -32,9 +32,6 @@ def _dense_sigma(prob, F, w):
     T = C @ np.linalg.solve(np.exp(1j * w) * np.eye(A.shape[0]) - A, B)
     return np.linalg.norm(T, 2)
 
-
-def _ab13dd(prob, F):
-    return hinfnorm_abcd(*stacked_matrices(prob, F), prob.dt, 1e-12)[0]
 
 
 def test_structure_is_detected_exactly():
@@ -54,7 +51,7 @@ def test_bracket_holds_ab13dd(n, weight):
     prob = _platoon(n, weight)
     lam, mu = platoon_structure(prob.D_breve)
     low, up, w, _, _ = platoon_norm(prob, F_PAPER, lam, mu, rtol=1e-6)
-    ref = _ab13dd(prob, F_PAPER)
+    ref = stacked_ab13dd(prob, F_PAPER)
     assert np.isfinite(up) and up <= low * (1 + 1e-6) * (1 + 1e-12)
     assert low <= ref * (1 + 1e-9) and ref <= up * (1 + 1e-9)
     assert _dense_sigma(prob, F_PAPER, w) == pytest.approx(low, rel=1e-9)
@@ -71,7 +68,7 @@ def test_generated_gains_bracket_ab13dd(n, weight, scale, seed):
     mode = prob.leader_A - (1 - lam) * F @ prob.C_tilde
     assume(np.abs(np.linalg.eigvals(mode)).max() < 0.999)   # stable, not nearly unstable
     low, up, _, _, _ = platoon_norm(prob, F, lam, mu, rtol=1e-5)
-    ref = _ab13dd(prob, F)
+    ref = stacked_ab13dd(prob, F)
     assert low <= ref * (1 + 1e-9)
     assert ref <= up * (1 + 1e-9)
 
@@ -105,7 +102,7 @@ def test_auto_takes_the_platoon_route():
     prob = _platoon(40)
     res = directed_network_norm(prob, F_PAPER)
     assert res.route == "platoon" and res.kind == "exact"
-    ref = _ab13dd(prob, F_PAPER)
+    ref = stacked_ab13dd(prob, F_PAPER)
     assert res.lower <= ref * (1 + 1e-9) <= res.upper * (1 + 2e-9)
 
 
@@ -147,7 +144,7 @@ def test_zero_of_the_link_transfer_on_the_circle():
     F = F_PAPER - np.outer(v, v @ F_PAPER) / (v @ v)
     assert abs(PlatoonTransfer(prob, F, lam, mu).local(np.pi)["rho"]) < 1e-12
     low, up, _, _, _ = platoon_norm(prob, F, lam, mu)
-    ref = _ab13dd(prob, F)
+    ref = stacked_ab13dd(prob, F)
     assert np.isfinite(up) and low <= ref * (1 + 1e-9) and ref <= up * (1 + 1e-9)
 
 
@@ -188,6 +185,6 @@ def test_without_the_cholesky_test_a_loose_bracket(monkeypatch):
     monkeypatch.setattr(platoon, "PLATOON_DENSE_MAX", 10)
     prob = _platoon(40)
     low, up, _, _, _ = platoon.platoon_norm(prob, F_PAPER, *platoon_structure(prob.D_breve))
-    ref = _ab13dd(prob, F_PAPER)
+    ref = stacked_ab13dd(prob, F_PAPER)
     assert np.isfinite(up) and up > low * (1 + 1e-6)
     assert low <= ref * (1 + 1e-9) and ref <= up
