@@ -79,16 +79,14 @@ def periodic_norm(problem, F, p, tol=1e-10):
     eye = np.eye(p)
     B = np.kron(eye, problem.B_hat_w)
     C = np.kron(eye, problem.C)
+    Br, Cr = _real_form(B), _real_form(C)             # of every complex Bloch system
     best, at = 0.0, 0.0
     blocks = _bloch_blocks(problem.D_breve, p)
     for Dk in blocks:
         A = np.kron(eye, problem.leader_A) - np.kron(eye - Dk, FC)
-        if np.abs(Dk.imag).max() == 0:
-            Ar, Br, Cr = A.real, B, C
-        else:
-            Ar, Br, Cr = _real_form(A), _real_form(B.astype(complex)), \
-                _real_form(C.astype(complex))
-        value, w = hinfnorm_abcd(Ar, Br, Cr, np.zeros((Cr.shape[0], Br.shape[1])),
+        real = np.abs(Dk.imag).max() == 0
+        args = (A.real, B, C) if real else (_real_form(A), Br, Cr)
+        value, w = hinfnorm_abcd(*args, np.zeros((args[2].shape[0], args[1].shape[1])),
                                  problem.dt, tol)
         if value > best:
             best, at = float(value), float(w)
