@@ -318,7 +318,7 @@ def test_an_unstable_network_has_norm_inf_on_both_routes():
     assert directed_stability(prob, F).stable is False
     for route in ("direct", "sparse"):
         res = directed_network_norm(prob, F, route=route)
-        assert res.kind == "exact" and np.isinf(res.value)
+        assert res.kind == "exact" and np.isinf(res.value) and res.route == route
 
 
 def test_an_evaluation_beyond_the_float_range_claims_nothing():

@@ -85,4 +85,5 @@ def test_route_periodic_refuses_other_graphs():
 
 def test_unstable_periodic_network_is_inf():
     prob = _problem(directed_ring_adjacency(60, n_pins=6))
-    assert directed_network_norm(prob, 40 * F_PAPER, route="periodic").value == np.inf
+    res = directed_network_norm(prob, 40 * F_PAPER, route="periodic")
+    assert res.value == np.inf and res.route == "periodic"

@@ -115,7 +115,7 @@ def test_route_platoon_refuses_other_graphs():
 def test_unstable_platoon_is_inf():
     prob = _platoon(40)
     res = directed_network_norm(prob, 40 * F_PAPER, route="platoon")
-    assert res.value == np.inf
+    assert res.value == np.inf and res.route == "platoon"
 
 
 # -- corners found by a review: zeros of the link transfer, peaks at ω = 0, the float range

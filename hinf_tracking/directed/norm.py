@@ -152,13 +152,13 @@ def _direct(problem, F, tol, t0):
                         "the stability rule on the stacked state matrix")
 
 
-def _unstable(problem, F, stab, t0):
-    """The norm of an unstable network: inf, at the angle of its worst pole."""
+def _unstable(problem, F, stab, t0, route):
+    """The norm of an unstable network on `route`: inf, at the angle of its worst pole."""
     mode = problem.leader_A - (1.0 - stab.worst_lambda) * F @ problem.C_tilde
     ev = np.linalg.eigvals(mode)
     pole = ev[int(np.argmax(np.abs(ev)))]
     return DirectedNorm("exact", float("inf"), float("inf"),
-                        abs(float(np.angle(pole))) / as_dt_value(problem.dt), "sparse",
+                        abs(float(np.angle(pole))) / as_dt_value(problem.dt), route,
                         time.perf_counter() - t0, 0, "unstable", stab.how)
 
 
@@ -337,7 +337,9 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
                              "(use route='auto' or 'sparse')")
     stab = directed_stability(problem, F)             # every route below needs it
     if stab.stable is False:
-        return _unstable(problem, F, stab, t0)
+        taken = "platoon" if shape is not None else "periodic" if period is not None \
+            else "sparse"
+        return _unstable(problem, F, stab, t0, taken)
     if shape is not None:
         return _platoon(problem, F, shape, rtol, t0, stab)
     if period is not None:
