@@ -12,13 +12,14 @@ from hypothesis import given, settings, strategies as st
 
 import hinf_tracking as ht
 from conftest import stacked_ab13dd
-from hinf_tracking.analysis.stacked import stacked_state_matrix
+from hinf_tracking.analysis.stacked import stacked_matrices, stacked_state_matrix
 from hinf_tracking.directed import (certify_disk, directed_eigenvalues,
                                     directed_network_norm, directed_ring_adjacency,
                                     directed_stability, link_norms, platoon_adjacency,
                                     random_directed_adjacency, spectral_disk, tune_directed)
-from hinf_tracking.exceptions import (CertificateError, GraphError, InfeasibleError,
-                                      InputTypeError, ParameterError, SpanningTreeError)
+from hinf_tracking.exceptions import (CertificateError, DimensionError, GraphError,
+                                      InfeasibleError, InputTypeError, ParameterError,
+                                      SpanningTreeError)
 
 PAPER = ht.paper_example()
 F_PAPER = np.array(ht.PAPER_PRINTED["F"])
@@ -194,6 +195,66 @@ def test_disk_design_is_certified_and_the_certificate_is_rejected_when_perturbed
             certify_disk(prob, cert.F, fake, cert.P, cert.T, cert.S)
     with pytest.raises(CertificateError, match="finite"):
         certify_disk(prob, cert.F, cert.disk, np.full_like(cert.P, np.nan), cert.T, cert.S)
+    # a review: a NaN centre and a P of the wrong shape escaped as numpy errors
+    nan_centre = type(cert.disk)(np.nan, cert.disk.radius, cert.disk.theta, cert.disk.cond,
+                                 cert.disk.label, "test", cert.disk.half_plane)
+    with pytest.raises(CertificateError, match="centre"):
+        certify_disk(prob, cert.F, nan_centre, cert.P, cert.T, cert.S)
+    with pytest.raises(DimensionError, match="P must be 3 x 3"):
+        certify_disk(prob, cert.F, cert.disk, cert.P[:2, :2], cert.T, cert.S)
+
+
+def test_a_weight_below_the_rounding_of_the_diagonal_gets_no_m_matrix_disk():
+    # a review: a legal platoon whose link weight 1e-17 makes κ(I - D̆) exactly
+    # singular in floating point crashed the disk design inside SuperLU
+    from hinf_tracking.directed import candidate_disks, mmatrix_theta
+
+    adj = platoon_adjacency(4).toarray()
+    adj[2, 1] = 1e-17
+    prob = _directed(adj)
+    assert np.all(np.isnan(mmatrix_theta(prob)))
+    assert all(d.label != "M-matrix" for d in candidate_disks(prob))
+    try:
+        d = ht.disk_synthesize(prob)
+    except InfeasibleError:
+        return
+    assert d.gamma >= _direct_reference(prob, d.F)
+
+
+@pytest.mark.parametrize("weak", [3e-13, 1e-12, 3.7e-10])
+def test_a_weak_link_is_measured_with_its_own_weight(weak):
+    # a review: the pairs were rounded to 12 decimals and measured rounded (a link
+    # of 2.5e-13 was reported with norm 0).  ‖H_ij‖ is linear in D̆_ij: the weak
+    # row over its weight is the unit-weight transfer's norm, computed here by AB13DD
+    import control
+    import scipy.sparse as sp
+
+    adj = platoon_adjacency(3).toarray()
+    adj[3, 1], adj[3, 2] = 1.0, weak
+    prob = _directed(adj)
+    D = prob.D_breve.toarray() if sp.issparse(prob.D_breve) else np.asarray(prob.D_breve)
+    row = [r for r in link_norms(prob, F_PAPER) if r["d_ij"] == D[2, 1]]
+    assert len(row) == 1
+    A = prob.leader_A - (1 - D[2, 2]) * F_PAPER @ prob.C_tilde
+    unit = control.norm(control.ss(A, F_PAPER, prob.C_tilde, 0, prob.dt), p="inf", tol=1e-10)
+    assert row[0]["norm"] == pytest.approx(D[2, 1] * unit, rel=1e-8)
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 10**6), n=st.integers(3, 7))
+def test_the_direct_route_upper_end_is_above_every_evaluation(seed, n):
+    # a review: the direct route returned AB13DD's value (a lower end) as its upper
+    # end too, and a design's certified γ came out 2e-11 below σ_max at one frequency
+    prob = _directed(random_directed_adjacency(n, pinned_fraction=0.3, seed=seed))
+    res = directed_network_norm(prob, F_PAPER, route="direct")
+    A, B, C, D = stacked_matrices(prob, F_PAPER)
+    w = np.concatenate([np.linspace(0, np.pi, 400), np.geomspace(1e-5, 0.1, 200),
+                        [res.fpeak]])                   # dt = True: rad per sample
+    eye = np.eye(A.shape[0])
+    top = max(np.linalg.norm(C @ np.linalg.solve(np.exp(1j * x) * eye - A, B) + D, 2)
+              for x in w)
+    assert res.lower <= res.upper and top <= res.upper
+    assert res.upper <= res.lower * (1 + 3e-10)
 
 
 def test_disk_certificate_bounds_the_exact_norm_on_the_canonical_digraphs(directed_problem):
@@ -241,7 +302,9 @@ def test_tune_on_a_directed_graph_never_worsens_its_start():
     start = directed_network_norm(prob, F_PAPER).value
     d = ht.tune(prob, F_PAPER, maxiter=40)
     assert isinstance(d, ht.DirectedDesign) and d.method == "tune"
-    assert d.gamma == d.achieved_gamma <= start
+    # γ is the direct route's upper end: AB13DD's value times 1 + 2 tol
+    assert d.achieved_gamma <= d.gamma <= d.achieved_gamma * (1 + 3e-10)
+    assert d.achieved_gamma <= start
     assert d.gamma == pytest.approx(_direct_reference(prob, d.F), rel=1e-9)
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from .._validation import as_positive_float
 from ..core.problem import as_gain, as_problem
-from ..exceptions import CertificateError
+from ..exceptions import CertificateError, DimensionError
 from .disk import SpectralDisk, candidate_disks, spectral_disk, uses_half_plane
 
 __all__ = ["DiskCertificate", "certify_disk", "disk_certificate", "local_q",
@@ -89,6 +89,9 @@ def _check_disk(problem, disk):
     if not isinstance(disk, SpectralDisk):
         raise CertificateError(f"disk must be a SpectralDisk, got {type(disk).__name__}",
                                status="certificate failed")
+    if not np.isfinite(disk.center):
+        raise CertificateError(f"the disk's centre must be finite, got {disk.center!r}",
+                               status="certificate failed")
     proven = spectral_disk(problem, theta=disk.theta, center=disk.center, label=disk.label)
     tight = 1.0 + 1e-12
     claims = [("radius", disk.radius, proven.radius), ("cond", disk.cond, proven.cond)]
@@ -99,6 +102,15 @@ def _check_disk(problem, disk):
             raise CertificateError(
                 f"the disk's {name} {given!r} is not proven for this problem: D̆ and the "
                 f"disk's Θ give {bound!r}", status="certificate failed")
+
+
+def _symmetric(M, name, n):
+    """The symmetric part of the n × n matrix `M` (DimensionError for another shape)."""
+    M = np.asarray(M, dtype=float)
+    if M.shape != (n, n):
+        raise DimensionError(f"the disk certificate's {name} must be {n} x {n}, got shape "
+                             f"{M.shape}")
+    return 0.5 * (M + M.T)
 
 
 def certify_disk(problem, F, disk, P, T, S=None):
@@ -126,16 +138,19 @@ def certify_disk(problem, F, disk, P, T, S=None):
     Raises
     ------
     CertificateError
-        P or T is not positive definite, or the (ρ, δ) block is not negative
-        definite with margin.
+        P or T is not positive definite, the disk is not proven for the
+        problem (or its centre is not finite), or the (ρ, δ) block is not
+        negative definite with margin.
+    DimensionError
+        P, T or S of the wrong shape.
     """
     problem = as_problem(problem)
     F = as_gain(F, problem)
     _check_disk(problem, disk)
-    P = 0.5 * (np.asarray(P, float) + np.asarray(P, float).T)
-    T = 0.5 * (np.asarray(T, float) + np.asarray(T, float).T)
+    P = _symmetric(P, "P", problem.order)
+    T = _symmetric(T, "T", problem.m_y)
     S = np.zeros_like(T) if (S is None or not uses_half_plane(disk)) else \
-        0.5 * (np.asarray(S, float) + np.asarray(S, float).T)
+        _symmetric(S, "S", problem.m_y)
     if not (np.all(np.isfinite(P)) and np.all(np.isfinite(T)) and np.all(np.isfinite(S))):
         raise CertificateError("the disk certificate's P, T and S must be finite",
                                status="certificate failed")

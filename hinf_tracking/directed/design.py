@@ -9,10 +9,12 @@ with ``V = P F`` as a variable (Schur complement: linear in P, V, T and γ²),
 for each candidate disk (c, r, Θ), sets ``F = P⁻¹V`` and re-certifies F in
 numpy (:func:`~hinf_tracking.directed.certificate.certify_disk`, which also returns
 the smallest γ the matrices prove).  The certified network bound is
-``γ √cond(Θ)``, valid for *this* graph; with ``string_stable=True`` only Θ = I
-is used, so the bound does not grow with the number of followers, and on a
-platoon with equal weights the link transfer is certified below 1
-(:mod:`hinf_tracking.directed.links`).
+``γ √cond(Θ)``, valid for *this* graph.  With ``string_stable=True`` the
+largest per-link transfer norm (:mod:`hinf_tracking.directed.links`) is then
+minimised from the disk design and γ re-certified for the new gain, over every
+candidate disk; the link norm is measured (AB13DD), not certified below 1, and
+only `link_tol` makes a bound on it a condition (with an integrator in the
+leader, 1 is its infimum: the paper's leader gave 1.001-1.07 in a review).
 
 The achieved norm of every returned gain is measured on the stacked network
 (:func:`~hinf_tracking.directed.norm.directed_network_norm`) and is never above

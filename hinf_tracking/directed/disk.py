@@ -34,7 +34,9 @@ neighbours: with ``y_i = C̃ρ_i``, a real centre ``c`` and
    ``S ⪰ 0``, ``v_i = δ_i + c y_i``, and (1) may add the supply
    ``2yᵀSδ - 2(h - c) yᵀSy``: the subsystem need only tolerate the disk cut by
    the half-plane, which is what lets a directed ring be certified (its disk
-   alone touches λ = 1).  For a pinned digraph with a spanning tree the
+   alone touches λ = 1) when it is short or has several pins: on rings of 15 or
+   more followers with one pin the LMI was found infeasible (a review: 9 of 23
+   rings of 4-60 followers with 1-5 pins).  For a pinned digraph with a spanning tree the
    M-matrix scaling ``Θ = diag(p/q)``, ``Hq = 1``, ``Hᵀp = 1``, ``H = κ(I - D̆)``,
    gives ``ΘH + HᵀΘ ≻ 0``, i.e. h < 1 (:func:`mmatrix_theta`).
 
@@ -154,12 +156,17 @@ def _sym_max_bound(M):
 def mmatrix_theta(problem):
     """``Θ = diag(p / q)``, ``H q = 1``, ``Hᵀ p = 1``, ``H = κ(I - D̆)``: for a
     non-singular M-matrix H (a spanning tree rooted at the leader) it makes
-    ``ΘH + HᵀΘ ≻ 0``, i.e. a half-plane ``Re λ < 1`` in the Θ-weighted sense."""
+    ``ΘH + HᵀΘ ≻ 0``, i.e. a half-plane ``Re λ < 1`` in the Θ-weighted sense.
+    NaN when H is singular in floating point (a link weight below the rounding
+    of D̆'s diagonal: no M-matrix scaling is offered then)."""
     import scipy.sparse.linalg as spla
 
     n = problem.n_followers
     H = sp.csc_matrix(sp.identity(n) - sp.csr_matrix(problem.D_breve)) * problem.kappa
-    lu = spla.splu(H)
+    try:
+        lu = spla.splu(H)
+    except RuntimeError:                     # "Factor is exactly singular"
+        return np.full(n, np.nan)
     q = lu.solve(np.ones(n))
     p = lu.solve(np.ones(n), trans="T")
     return p / q

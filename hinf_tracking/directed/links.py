@@ -25,6 +25,9 @@ __all__ = ["link_norms", "largest_link_norm"]
 def link_norms(problem, F, tol=1e-10):
     """‖H_ij‖∞ for every distinct (D̆_ii, D̆_ij) pair of follower links.
 
+    Pairs equal to 12 significant digits (weights summed in another order)
+    share a row, measured with the exact weights of the first of them.
+
     Parameters
     ----------
     problem : TrackingProblem
@@ -54,13 +57,15 @@ def link_norms(problem, F, tol=1e-10):
     D = sp.coo_matrix(problem.D_breve)
     diag = np.asarray(sp.csr_matrix(problem.D_breve).diagonal()).ravel()
     off = D.row != D.col
-    pairs = np.round(np.column_stack([diag[D.row[off]], D.data[off]]), 12)
+    pairs = np.column_stack([diag[D.row[off]], D.data[off]])
     if not pairs.size:
         return []
-    keys, counts = np.unique(pairs, axis=0, return_counts=True)
+    mant, expo = np.frexp(pairs)                 # equal to 12 significant digits
+    _, first, counts = np.unique(np.column_stack([np.round(mant, 12), expo]), axis=0,
+                                 return_index=True, return_counts=True)
     FC = F @ problem.C_tilde
     rows = []
-    for (dii, dij), count in zip(keys, counts):
+    for (dii, dij), count in zip(pairs[first], counts):
         A = problem.leader_A - (1.0 - dii) * FC
         value, fpeak = hinfnorm_abcd(A, F, dij * problem.C_tilde,
                                      np.zeros((problem.m_y, problem.m_y)), problem.dt, tol)

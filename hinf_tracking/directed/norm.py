@@ -97,8 +97,10 @@ class DirectedNorm:
     ----------
     kind : {"exact", "bracket"}
     lower, upper : float
-        Proven ends: equal on the direct route; within ``rtol`` for "exact" on
-        the sparse route; ``upper`` is inf without a certificate.
+        The ends: on the direct and periodic routes AB13DD's value and that
+        value times ``1 + 2 tol`` (its accuracy); proven ends within ``rtol``
+        for "exact" on the sparse and platoon routes; ``upper`` is inf
+        without a certificate.
     fpeak : float
         Frequency of the largest value found (rad per time unit).
     route : {"direct", "sparse", "platoon", "periodic"}
@@ -144,11 +146,16 @@ class DirectedNorm:
                 f"stability: {self.stability}")
 
 
+def _ab13dd_upper(value, tol):
+    """The upper end of an AB13DD value (a lower end, accurate to `tol` relative)."""
+    return float(value) * (1.0 + 2.0 * tol)
+
+
 def _direct(problem, F, tol, t0):
     A, B, C, D = stacked_matrices(problem, F)
     value, fpeak = hinfnorm_abcd(A, B, C, D, problem.dt, tol)
-    return DirectedNorm("exact", float(value), float(value), float(fpeak), "direct",
-                        time.perf_counter() - t0, 0, "AB13DD on the stacked system",
+    return DirectedNorm("exact", float(value), _ab13dd_upper(value, tol), float(fpeak),
+                        "direct", time.perf_counter() - t0, 0, "AB13DD on the stacked system",
                         "the stability rule on the stacked state matrix")
 
 
@@ -202,7 +209,8 @@ def _periodic(problem, F, p, tol, t0, stab):
     value, w, systems = periodic_norm(problem, F, p, tol)
     how = stab.how if stab.stable else ("the stability rule of hinf_tracking.lti.norms on "
                                         "every Bloch system")
-    return DirectedNorm("exact", value, value, w, "periodic", time.perf_counter() - t0,
+    return DirectedNorm("exact", value, _ab13dd_upper(value, tol), w, "periodic",
+                        time.perf_counter() - t0,
                         systems, f"AB13DD on {systems} Bloch systems of {p} followers "
                         f"(D_breve invariant under i -> i + {p})", how)
 
