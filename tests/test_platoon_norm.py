@@ -87,7 +87,7 @@ def test_remainder_bounds_the_arc(w0, half):
 
 
 def test_point_proof_is_sharp():
-    """The Cholesky proof holds just above σ_max and never below it."""
+    """The O(N) proof (_finite_horizon) holds just above σ_max and never below it."""
     prob = _platoon(60)
     tr = PlatoonTransfer(prob, F_PAPER, *platoon_structure(prob.D_breve))
     for w in (0.011, 0.3):
@@ -176,15 +176,3 @@ def test_norm_beyond_the_float_range_is_a_bracket():
     prob = _leader_platoon([[0.9, 0.0], [1.0, 0.5]], 600)
     res = directed_network_norm(prob, _placed(prob, [0.6, -0.6]), route="platoon")
     assert res.kind == "bracket" and res.upper == np.inf and res.lower > 1e300
-
-
-def test_without_the_cholesky_test_a_loose_bracket(monkeypatch):
-    """Above PLATOON_DENSE_MAX only the cheap bound proves: a wider, still proven bracket."""
-    import hinf_tracking.directed.platoon as platoon
-
-    monkeypatch.setattr(platoon, "PLATOON_DENSE_MAX", 10)
-    prob = _platoon(40)
-    low, up, _, _, _ = platoon.platoon_norm(prob, F_PAPER, *platoon_structure(prob.D_breve))
-    ref = stacked_ab13dd(prob, F_PAPER)
-    assert np.isfinite(up) and up > low * (1 + 1e-6)
-    assert low <= ref * (1 + 1e-9) and ref <= up

@@ -24,12 +24,13 @@ Every frequency costs O(N) (a first-order recursion per product with K_ρ):
   ``‖T̃(ω)‖ <= max(‖T̃(a)‖, ‖T̃(b)‖) + 2R`` with R the Taylor remainder
   ``(δ²/2) sup ‖T̃''‖`` of :mod:`hinf_tracking.directed._platoon_bounds`.  The
   ends are proven below ``γ - 2R``, ``γ = lower (1 + rtol)``: by
-  ``‖K_ρ + ζI‖ <= |ζ| + Σρ^k`` when that is enough, else by a Cholesky
-  factorisation of ``m²I - (K_ρ+ζI)ᴴ(K_ρ+ζI)`` (entries in closed form,
-  O(N²); factorisation O(N³), with the rounding of the entries and Demmel's
-  allowance for the factorisation).  A second-order bound matters: near the
-  peak a first-order (Lipschitz) one needed 10⁴ arcs at 10 cars; this needs
-  120-165 at 10 to 1,000 cars.
+  ``‖K_ρ + ζI‖ <= |ζ| + Σρ^k`` when that is enough, else by the O(N)
+  finite-horizon bounded-real test of :mod:`._finite_horizon` (K_ρ + ζI is
+  the input-output map of a scalar system over N steps: a backward Riccati
+  recursion, each of its N 2 × 2 dissipation inequalities checked with
+  rounding allowances).  A second-order bound matters: near the peak a
+  first-order (Lipschitz) one needed 10⁴ arcs at 10 cars; this needs 120-165
+  at 10 to 1,000 cars and about 300 at 10⁴.
 
 The platoon's norm grows as ρ_max^N (4 % per car with the paper's leader and
 printed F); the level-set pencil of the stacked system is too ill-conditioned
@@ -45,18 +46,13 @@ import scipy.sparse.linalg as spla
 from scipy.optimize import minimize_scalar
 from scipy.signal import lfilter
 
+from ._finite_horizon import toeplitz_bounded
 from ._platoon_bounds import k_bound, remainder, rounding
 from ._resolvent import LocalResolvent
 from ._sweep import sweep
 
-__all__ = ["platoon_structure", "PlatoonTransfer", "platoon_norm", "PLATOON_DENSE_MAX"]
+__all__ = ["platoon_structure", "PlatoonTransfer", "platoon_norm"]
 
-#: largest platoon proven by the Cholesky test (O(N³) per test); above, only the
-#: cheap bound ``|ζ| + Σρ^k`` is used (the upper end is then a bracket)
-PLATOON_DENSE_MAX = 3000
-#: above PLATOON_DENSE_MAX, the relative widths tried in turn when the sweep at
-#: `rtol` cannot close on the cheap bound alone (the upper end is then a bracket)
-LOOSE_LEVELS = (1.0, 3.0, 10.0)
 #: largest platoon whose σ_max comes from a dense eigensolver of the closed-form
 #: Gram matrix (faster than Lanczos there; both give a Rayleigh quotient)
 DENSE_SIGMA_MAX = 200
@@ -163,26 +159,21 @@ class PlatoonTransfer:
 
     def proves(self, loc, tau):
         """True when ``σ_max <= τ`` is proven for the computed quantities of `loc`:
-        the cheap bound, else a Cholesky factorisation (module docstring)."""
+        the cheap bound, else ``‖K_ρ + ζI‖ <= m`` with ``c m² + rest <= τ²`` by the
+        O(N) test of :mod:`._finite_horizon` (module docstring).  The rounding of
+        c, ζ and rest (formed from P and W) is allowed for in m."""
         if self.cheap(loc) <= tau:
             return True
-        if not loc["c"] > 0:
+        c = loc["c"]
+        if not (c > 0 and 0 < tau < np.inf):
             return False
-        m2 = (tau / np.sqrt(loc["c"])) ** 2 - loc["rest"] / loc["c"]
-        if not 0 < m2 < np.inf:
+        x, p = np.sqrt(loc["rest"]) / tau, np.linalg.norm(loc["P"]) / tau
+        s = 1.0 - x * x - 16 * _EPS * (1.0 + p * p)
+        if not 0 < s < np.inf:
             return False
-        if self.n > PLATOON_DENSE_MAX:
-            return False
-        H, size = self._gram(loc)
-        H, n = H / m2, self.n
-        if not np.all(np.isfinite(H)):
-            return False
-        spread = (n + 8) * _EPS * size / m2 + 4.0 * (n + 2) * n * _EPS
-        try:
-            sla.cholesky((1.0 - spread) * np.eye(n) - H, lower=True, check_finite=False)
-        except np.linalg.LinAlgError:
-            return False
-        return True
+        scale = tau / np.sqrt(c)
+        m = scale * np.sqrt(s) * (1 - 8 * _EPS) - 8 * _EPS * scale
+        return toeplitz_bounded(loc["rho"], loc["zeta"], m, self.n)
 
     def _gram(self, loc):
         """``(K_ρ + ζI)ᴴ(K_ρ + ζI)`` in closed form ((KᵀK)_ij = ρ^|i-j| Σ_{m<N-1-max(i,j)}
@@ -228,9 +219,7 @@ def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
     below ``γ - 2R`` with R the Taylor remainder of :mod:`._platoon_bounds`,
     because ``t ↦ ‖T̃₀ + t T̃₁‖`` is convex (its maximum on the arc is at an
     end).  ``upper = lower (1 + rtol)`` once [0, π] is covered; inf when
-    `max_steps` steps did not suffice.  Above :data:`PLATOON_DENSE_MAX` cars
-    (no Cholesky test) a failed sweep is repeated at the looser widths of
-    :data:`LOOSE_LEVELS`: a proven bracket ``[lower, lower (1 + w)]``.
+    `max_steps` steps did not suffice.
 
     Raises
     ------
@@ -241,9 +230,4 @@ def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
     with np.errstate(over="ignore", invalid="ignore"):   # ρ^N beyond the float range: checked
         low, at = _peak(tr)
         low, upper, at, steps = sweep(tr, low, at, rtol, max_steps)
-        for loose in (LOOSE_LEVELS if tr.n > PLATOON_DENSE_MAX else ()):
-            if np.isfinite(upper) or loose <= rtol:
-                continue
-            low, upper, at, more = sweep(tr, low, at, loose, max_steps)
-            steps += more
     return low, upper, at, tr.evaluations, steps
