@@ -172,7 +172,9 @@ old.hinfnorm = None
 importlib.reload(old)                   # re-runs the real module under its own name
 assert callable(ht.lti.norms.hinfnorm) and old.__name__ == "hinf_tracking.lti.norms"
 assert ht.core.topology.__spec__.name == "hinf_tracking.core.topology"
-ht.tuning.tradeoffs.tradeoff(ht.paper_example(), [0.999], tune=False)   # lazy relative imports
+# lazy relative imports (a loose bisection imports the same modules as the default one)
+ht.tuning.tradeoffs.tradeoff(ht.paper_example(), [0.999], tune=False, rtol=2e-2,
+                             warm_start=False)
 print("ok")
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

@@ -57,11 +57,19 @@ def test_paper_example_is_exact_and_reports_how():
     assert ht.NetworkClosedLoop(prob, F_PAPER).hinfnorm("spectral")[0] == res.value
 
 
-def test_random_graphs_of_a_few_thousand_agree_with_the_dense_route():
+@pytest.fixture(scope="module")
+def er3000():
+    """The paper's leader on an Erdős–Rényi graph of 3000 followers and its dense
+    reference (norm, λ), built once for the two tests that use it (seconds each)."""
+    prob = paper_leader(erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1))
+    ref, lam = dense_reference(prob, F_PAPER)
+    return prob, ref, lam
+
+
+def test_random_graphs_of_a_few_thousand_agree_with_the_dense_route(er3000):
     # Erdős–Rényi: every eigenvalue (the default route at this size), exclusion
     # saves the norms; random geometric: the factorisation route with counts
-    prob = paper_leader(erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1))
-    ref, _ = dense_reference(prob, F_PAPER)
+    prob, ref, _ = er3000
     res = ht.NetworkClosedLoop(prob, F_PAPER).norm_report()
     assert res.exact and res.value == pytest.approx(ref, rel=1e-12)
     assert res.norm_evaluations < prob.n_followers / 4
@@ -87,12 +95,11 @@ def test_matvec_route_gives_a_certified_bracket_containing_the_dense_value():
             res.value
 
 
-def test_matvec_route_is_exact_when_g_peaks_at_lambda_max():
+def test_matvec_route_is_exact_when_g_peaks_at_lambda_max(er3000):
     # the paper's leader: g rises to λ_max.  Without counts the intervals just
     # below λ_max can never be emptied; they are settled once their validated
     # sup is within EXACT_RTOL of g at λ_max (which had left a 1.5e-7 bracket)
-    prob = paper_leader(erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1))
-    ref, lam = dense_reference(prob, F_PAPER)
+    prob, ref, lam = er3000
     assert lam == pytest.approx(np.max(prob.eigenvalues), abs=1e-12)
     res, spec = oracle_norm(prob, F_PAPER, route="matvec")
     assert spec.route == "matvec" and not spec.is_affordable
@@ -158,7 +165,16 @@ def _interior_problem(n):
     return prob, F_INTERIOR * 0.95 / (1 - lo)
 
 
-def test_matvec_interior_maximum_is_an_honest_bracket():
+@pytest.fixture(scope="module")
+def interior():
+    """_interior_problem(2000) with every mode's norm (shared: seconds each time)."""
+    prob, F = _interior_problem(2000)
+    norms, _ = ht.ModeFamily(prob, F).norms()
+    norms.flags.writeable = False
+    return prob, F, norms
+
+
+def test_matvec_interior_maximum_is_an_honest_bracket(interior):
     # without counts an interior hump cannot be proven free of other
     # eigenvalues: a bracket, whose lower end the window search raises to an
     # interior eigenvalue; the bound below λ_min (ρ(|M|) at the Perron vector of
@@ -166,8 +182,7 @@ def test_matvec_interior_maximum_is_an_honest_bracket():
     # finite (with a Ritz vector of D̆ in that bound it was inf)
     from hinf_tracking.spectral.spectral_norm import MATVEC_WINDOWS_MAX
 
-    prob, F = _interior_problem(2000)
-    norms, _ = ht.ModeFamily(prob, F).norms()
+    prob, F, norms = interior
     ref = float(np.max(norms))
     spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=100,
                          route="matvec", progress=False)
@@ -187,12 +202,16 @@ def test_matvec_interior_bracket_closes_where_eigenvalues_are_dense():
     # counts: the lower end from the delta filter's eigenvalues with the
     # third-order local bound, the upper end from second-order sups, and no
     # first-order bound at inexact eigenvalues: a bracket within rtol around
-    # the dense value (with the first-order bounds it was about 4 % wide)
+    # the dense value (with the first-order bounds it was about 4 % wide).
+    # 1000 followers (dense_max=100 keeps the matvec route) run every line of
+    # the search that 3000 did, the delta filter included (checked by line
+    # tracing), in a fifth of the time
     from test_spectral_routes import hump_problem
 
-    prob, F = hump_problem(erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1))
-    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, route="matvec",
-                         progress=False)
+    prob, F = hump_problem(erdos_renyi_adjacency(1000, 6.0, 0.01, seed=1))
+    spec = BreveSpectrum(prob.D_breve, prob.kappa, prob.components, dense_max=100,
+                         route="matvec", progress=False)
+    assert spec.route == "matvec" and not spec.is_affordable
     res = network_norm(ht.ModeFamily(prob, F), spec)
     _, ref, _ = ht.ModeFamily(prob, F).worst_mode()
     assert res.kind == "bracket" and res.lower <= ref * (1 + 1e-12) and ref <= res.upper
@@ -211,16 +230,10 @@ def test_search_windows_one_per_hump_highest_first():
     assert _search_windows([], 1.0) == []
 
 
-def test_interior_maximum_needs_interior_eigenvalues():
-    # every follower pinned: the spectrum stays away from 1; scale F so that
-    # the hump of g falls inside the spectrum
-    adj = erdos_renyi_adjacency(2000, 3.0, 1.0, pin_weight=2.0, seed=5)
-    prob = ht.TrackingProblem(A_INTERIOR, 2, 0.5 * np.eye(2), np.eye(2), adj, np.eye(2),
-                              np.eye(4), h=0.2)
-    lo, hi = prob.lambda_extremes
-    F = F_INTERIOR * 0.95 / (1 - lo)
-    fam = ht.ModeFamily(prob, F)
-    norms, _ = fam.norms()
+def test_interior_maximum_needs_interior_eigenvalues(interior):
+    # every follower pinned: the spectrum stays away from 1; F is scaled so that
+    # the hump of g falls inside the spectrum (_interior_problem)
+    prob, F, norms = interior
     ev = prob.eigenvalues
     k = int(np.argmax(norms))
     assert ev[0] < ev[k] < ev[-1]                        # the maximum is interior

@@ -111,13 +111,22 @@ def test_random_geometric_graph_agrees_with_dense(rgg):
     assert len(res.routes) == 2 and res.prediction_seconds > 0
 
 
-def test_small_expander_with_an_interior_peak_takes_the_cheap_route():
+@pytest.fixture(scope="module")
+def expander():
+    """An Erdős–Rényi graph of mean degree 10 with the interior-peak gain, and its
+    dense reference ``(lam, ref)`` (shared: each of its two tests took seconds)."""
+    prob, F = hump_problem(erdos_renyi_adjacency(3050, 10.0, 0.01, seed=3))
+    lam, ref, _ = ht.ModeFamily(prob, F).worst_mode()
+    return prob, F, lam, ref
+
+
+def test_small_expander_with_an_interior_peak_takes_the_cheap_route(expander):
     # mean degree 10: the factor exceeds flop_budget, so the oracle is on the
     # matvec route, which cannot be exact for an interior hump (predicted inf);
     # the planner weighs the dense route and the kept factorisation and runs
     # the cheaper (the predictions are timings of this machine: assert the
     # rule, not which one wins), and the answer is exact
-    prob, F = hump_problem(erdos_renyi_adjacency(3050, 10.0, 0.01, seed=3))
+    prob, F, lam, ref = expander
     assert prob.spectrum.route == "matvec"
     res = network_norm(ht.ModeFamily(prob, F))
     costs = {r.route: r for r in res.routes}
@@ -125,18 +134,17 @@ def test_small_expander_with_an_interior_peak_takes_the_cheap_route():
     assert np.isfinite(costs["dense"].predicted) and np.isfinite(costs["factor"].predicted)
     first = min(("dense", "factor"), key=lambda r: costs[r].predicted)
     assert costs[first].actual > 0 and res.route in (first, "dense") and res.exact
-    lam, ref, _ = ht.ModeFamily(prob, F).worst_mode()
     ev = prob.eigenvalues
     assert ev[0] < lam < ev[-1]
     assert res.value == pytest.approx(ref, rel=1e-9)
     assert "matvec: predicted inf" in repr(res)
 
 
-def test_a_factorisable_matvec_block_gives_the_planner_a_factor_route(monkeypatch):
+def test_a_factorisable_matvec_block_gives_the_planner_a_factor_route(monkeypatch, expander):
     # the factor of this expander exceeds flop_budget but fits fill_budget: the
     # oracle is on the matvec route and keeps the factorisation; with the
     # dense route made dear, the planner counts with it, and the answer is exact
-    prob, F = hump_problem(erdos_renyi_adjacency(3050, 10.0, 0.01, seed=3))
+    prob, F, _, ref = expander
     assert prob.spectrum.route == "matvec"
     assert prob.spectrum.on_factor_route().route == "factor"
     monkeypatch.setattr(_routes, "_dense_cost", lambda *args: (1e6, "dear, for the test"))
@@ -146,7 +154,6 @@ def test_a_factorisable_matvec_block_gives_the_planner_a_factor_route(monkeypatc
     assert np.isfinite(costs["factor"].predicted) and costs["factor"].actual > 0
     assert "factorised all the same" in costs["factor"].note
     assert "shift-invert Lanczos checked by inertia counts" in res.method
-    _, ref, _ = ht.ModeFamily(prob, F).worst_mode()
     assert res.value == pytest.approx(ref, rel=1e-9)
 
 

@@ -221,13 +221,23 @@ def test_flop_budget_sends_expanders_to_the_matvec_route():
 
 # ------------------------------------------------------------- matvec route
 
+@pytest.fixture(scope="module")
+def er3000():
+    """An Erdős–Rényi graph of 3000 followers and LAPACK's eigenvalues of its D̆
+    (computed once: seconds each time; every test builds its own spectrum)."""
+    adj = graphs.erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1)
+    ev = np.linalg.eigvalsh(topology.d_breve(topology.as_adjacency(adj), H).toarray())
+    ev.flags.writeable = False
+    return adj, ev
+
+
 @pytest.mark.parametrize("centre, half", [(0.49, 1e-5), (0.2, 1e-4), (0.8, 3e-6)])
-def test_matvec_narrow_windows_prove_each_value_by_its_residual(centre, half):
+def test_matvec_narrow_windows_prove_each_value_by_its_residual(er3000, centre, half):
     # a window too narrow for the window filter's capped degree: a delta
     # filter at its centre; every value is within its error of an eigenvalue
     # (reference: LAPACK), and nothing claims the window complete
-    adj = graphs.erdos_renyi_adjacency(3000, 6.0, 0.01, seed=1)
-    spec, ev, _, _ = _setup(adj, fill_budget=1000)
+    adj, ev = er3000
+    spec, _, _, _ = _setup(adj, ev=ev, fill_budget=1000)
     assert spec.route == "matvec"
     w = spec.eigenvalues_in(centre - half, centre + half)
     assert "delta filter" in w.how and not w.complete and w.count is None

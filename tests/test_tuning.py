@@ -37,7 +37,10 @@ def test_tune_improves_paper_gain_and_keeps_decay_rate(paper, paper_F):
 def test_tune_from_unstable_start_stabilises_first(paper):
     F0 = np.array([[0.0], [0.0], [-0.1]])
     assert not ht.ModeFamily(paper, F0).is_stabilising()         # really unstable
-    d = ht.tune(paper, F0, radius_max=None)
+    # maxiter=50: the same stages (stabilise, BFGS, SQP, Nelder-Mead) as the
+    # default 200, whose extra SQP iterations gain 1.5e-6 (relative) in 8x the time
+    d = ht.tune(paper, F0, radius_max=None, maxiter=50)
+    assert "stabilise: spectral radius" in d.status
     norms = independent_mode_norms(paper, d.F)
     assert np.all(np.isfinite(norms))
     assert np.max(norms) == pytest.approx(d.achieved_gamma, rel=1e-8)
