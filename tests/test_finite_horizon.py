@@ -75,3 +75,15 @@ def test_beyond_the_float_range_of_a_dense_matrix():
                                   (0.5, 0.0, np.inf, 5)])
 def test_what_cannot_be_proven_is_refused(args):
     assert toeplitz_bounded(*args) is False
+
+
+@pytest.mark.parametrize("rho, zeta, n", [(1e-6, 0.0, 20), (3e-5, 1e-6, 20), (1e-7, 0.0, 3)])
+def test_sharp_for_small_rho_and_zeta(rho, zeta, n):
+    """A review: the recursion's step as one fraction needed 1e-5 above the norm."""
+    ref = _norm(rho, zeta, n)
+    assert toeplitz_bounded(rho, zeta, ref * (1 + 1e-9), n)
+
+
+def test_orders_below_one_are_refused_and_results_are_bools():
+    assert toeplitz_bounded(0.5, 0.1, 1.0, 0) is False
+    assert toeplitz_bounded(0.5, 0.1, 1.0, 1) is True

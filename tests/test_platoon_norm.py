@@ -176,3 +176,15 @@ def test_norm_beyond_the_float_range_is_a_bracket():
     prob = _leader_platoon([[0.9, 0.0], [1.0, 0.5]], 600)
     res = directed_network_norm(prob, _placed(prob, [0.6, -0.6]), route="platoon")
     assert res.kind == "bracket" and res.upper == np.inf and res.lower > 1e300
+
+
+@pytest.mark.parametrize("k", [-528, -535, 500])
+def test_a_tiny_or_huge_output_map_scales_the_norm_exactly(k):
+    """T is linear in C: a C scaled by 2^k gives 2^k times the norm (a review: at
+    C 2^-535 the squares ‖W‖², ‖P‖² were subnormal and the upper end 4.5x low)."""
+    base = _platoon(20)
+    ref = directed_network_norm(base, F_PAPER, route="platoon")
+    res = directed_network_norm(base.replace(C=base.C * 2.0 ** k), F_PAPER, route="platoon")
+    assert res.kind == "exact"
+    assert res.lower == pytest.approx(ref.lower * 2.0 ** k, rel=1e-12, abs=0)
+    assert res.upper == pytest.approx(ref.upper * 2.0 ** k, rel=1e-12, abs=0)

@@ -14,7 +14,9 @@ only its input entry counts.  The backward Riccati recursion gives the
 smallest such p_k, and it exists exactly when the norm is below m, so the test
 is sharp: each p_k is inflated by :data:`INFLATE` (a relative margin against
 rounding), and every 2 × 2 condition is then checked in floating point with
-rounding allowances (8 ε of the magnitudes, plus 1e-300 for underflow;
+rounding allowances (8 ε of the magnitudes, plus 1e-300 for underflow, which
+covers a product that underflows, at most 2^-1075 p, since den > 0 keeps
+``p b² < 1`` and the recursion stops at p = 1e250;
 ``1 - |βζ|²`` is formed exactly, since it is small where ζ dominates).
 
 The state is scaled by exact powers of two, ``x_k = 2^{e_k} ξ_k`` with
@@ -59,9 +61,11 @@ def _one_minus_abs2(delta):
     return float(1 - x * x - y * y)
 
 
-def _riccati(a, b, c, omd2, delta_re):
+def _riccati(a, b, c, omd2, delta):
     """The inflated backward Riccati values ``p_0 … p_N`` (p_N = 0), or None when
-    the recursion breaks down (the norm is not below the level)."""
+    the recursion breaks down (the norm is not below the level).  The step is
+    summed as positive terms (its closed form as one fraction cancels badly
+    near the level when ρ and ζ are small: a review)."""
     n = len(a)
     p = [0.0] * (n + 1)
     nxt, grow = 0.0, 1.0 + INFLATE
@@ -70,8 +74,8 @@ def _riccati(a, b, c, omd2, delta_re):
         den = omd2 - bk * bk * nxt
         if not den > 0.0:
             return None
-        num = (ak * ak * omd2 - bk * bk * ck * ck + 2.0 * ak * bk * ck * delta_re) * nxt
-        nxt = (num + ck * ck) / den * grow
+        cross = abs(ak * bk * nxt + ck * delta)
+        nxt = (ak * ak * nxt + ck * ck + cross * cross / den) * grow     # positive terms
         if not nxt < 1e250:
             return None
         p[k] = nxt
@@ -113,16 +117,19 @@ def toeplitz_bounded(rho, zeta, m, n):
     Returns
     -------
     bool
-        False also when the test cannot be carried out in the float range.
+        False also when the test cannot be carried out in the float range
+        (m beyond about 1e150 times the norm, |ζ| beyond about 1e150, ρ
+        subnormal: the platoon route's cheap bound covers the first two).
     """
     rho, zeta, m, n = float(rho), complex(zeta), float(m), int(n)
-    if not (rho >= 0.0 and np.isfinite(rho) and 0.0 < m < np.inf and abs(zeta) < m):
+    if not (n >= 1 and rho >= 0.0 and np.isfinite(rho) and 0.0 < m < np.inf
+            and abs(zeta) < m):
         return False
-    beta = 1.0 / (m * (1.0 - 16 * _EPS))
-    delta = zeta * beta
-    if n == 1:
-        return abs(delta) * (1 + 4 * _EPS) <= 1.0
     with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
+        beta = 1.0 / (m * (1.0 - 16 * _EPS))
+        delta = zeta * beta
+        if n == 1:
+            return bool(abs(delta) * (1 + 4 * _EPS) <= 1.0)
         e = _exponents(rho, beta, n)
         a = np.ldexp(rho, e[:-1] - e[1:])         # exact: ρ, β and 1 times powers of two
         b = np.ldexp(beta, -e[1:])
@@ -131,7 +138,7 @@ def toeplitz_bounded(rho, zeta, m, n):
                 and c.min() >= _MIN_NORMAL and (rho == 0.0 or a.min() >= _MIN_NORMAL)):
             return False
         omd2 = _one_minus_abs2(delta)
-        p = _riccati(a.tolist(), b.tolist(), c.tolist(), omd2, delta.real)
+        p = _riccati(a.tolist(), b.tolist(), c.tolist(), omd2, delta)
         if p is None:
             return False
         return _checked(a, b, c, delta, omd2, p)

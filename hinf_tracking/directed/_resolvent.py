@@ -7,6 +7,10 @@ quantity is ``X = s L G R``: ``P = C G B̂ω``, ``q = C G F``, ``r = C̃ G B̂ω
 G refined in long double (two Newton-Schulz steps; the residual bounds G's
 error, carried into the allowance ``X~``; z, A_c and R are formed in long
 double), and the norms that bound its derivatives on an arc (:func:`sups`).
+C and B̂ω whose largest entry is beyond 2^±100 are first scaled by powers of
+two to largest entries in [0.5, 1) (exact): T is homogeneous in each, and a C
+of 1e-160 would otherwise make the squares ‖W‖² and ‖P‖² subnormal (a review:
+an upper end 4.5x too small).
 
 On the arc ``|ω - ω₀| <= δ``, with ``g₀ = ‖G(z₀)‖`` and ``δ g₀ < 1/2``, the
 resolvent identity gives ``‖L G(z)‖ <= ‖L G₀‖ / (1 - δ g₀)`` (and the same for
@@ -42,6 +46,14 @@ def _partial_fractions(A, pairs):
     return lam, res
 
 
+def _exponent(M):
+    """e with ``2^-e max|M|`` in [0.5, 1); 0 when it is within 2^±100 already (no
+    scaling: the same numbers as unscaled) or M is zero."""
+    top = float(np.max(np.abs(M))) if np.size(M) else 0.0
+    e = int(np.frexp(top)[1]) if top > 0 and np.isfinite(top) else 0
+    return e if abs(e) > 100 else 0
+
+
 class LocalResolvent:
     """P, q, r and u of one follower's loop, with their Taylor data (module docstring).
 
@@ -62,7 +74,13 @@ class LocalResolvent:
         self._A_ld = problem.leader_A.astype(ld) - (ld(1) - ld(d)) * (
             F.astype(ld) @ problem.C_tilde.astype(ld))
         self.A_c = self._A_ld.astype(float)
-        self.B, self.C, self.Ct, self.F = problem.B_hat_w, problem.C, problem.C_tilde, F
+        B, C = problem.B_hat_w, problem.C
+        eb, ec = _exponent(B), _exponent(C)
+        #: P, q and r are of ``2^-ec C`` and ``2^-eb B̂ω`` (exact scalings, module
+        #: docstring): the platoon's T is ``2^exponent`` times theirs
+        self.exponent = eb + ec
+        self.B, self.C = np.ldexp(B, -eb), np.ldexp(C, -ec)
+        self.Ct, self.F = problem.C_tilde, F
         self.u_scale = float(u_scale)
         self._pairs = (("P", "C", "B", 1.0), ("q", "C", "F", 1.0), ("r", "Ct", "B", 1.0),
                        ("u", "Ct", "F", self.u_scale))

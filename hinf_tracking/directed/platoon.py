@@ -59,6 +59,8 @@ DENSE_SIGMA_MAX = 200
 #: sweep steps before the upper end is given up (inf)
 MAX_STEPS = 20000
 _EPS = np.finfo(float).eps
+#: ‖W‖² or ‖P‖² below this (and not exactly zero) proves nothing (:meth:`local`)
+_SAFE = 2.0 ** -960
 _GRID = 160
 
 
@@ -75,6 +77,9 @@ def platoon_structure(D):
 
 class PlatoonTransfer:
     """σ_max(T(e^{jω})) of an equal-weight platoon and proven bounds on it (module docstring).
+
+    Its values are those of ``2^-e T`` with ``e = self.model.exponent`` (0 unless
+    C or B̂ω has entries beyond 2^±100: :class:`~._resolvent.LocalResolvent`).
 
     Parameters
     ----------
@@ -102,9 +107,14 @@ class PlatoonTransfer:
         loc["rho'"] = (np.conj(u) * loc["u_t"]).real / rho if rho > 0 else np.inf
         W = self.mu * (np.conj(u) / rho if rho > 0 else 1.0) * loc["q"] * r
         c = float(np.vdot(W, W).real)
+        pp = float(np.vdot(loc["P"], loc["P"]).real)
         zeta = complex(np.vdot(W, loc["P"])) / c if c > 0 else 0.0
-        rest = max(float(np.vdot(loc["P"], loc["P"]).real) - c * abs(zeta) ** 2, 0.0)
-        loc.update(rho=rho, W=W, c=c, zeta=zeta, rest=rest)
+        rest = max(pp - c * abs(zeta) ** 2, 0.0)
+        # squares near the underflow range carry absolute errors that the relative
+        # allowances do not cover: nothing is proven there (C and B̂ω are scaled
+        # to unit size in LocalResolvent, so this needs a zero of P or W)
+        unsafe = (c < _SAFE and bool(np.any(W != 0))) or 0 < pp < _SAFE
+        loc.update(rho=rho, W=W, c=c, zeta=zeta, rest=rest, unsafe=unsafe)
         return loc
 
     def rounding(self, loc, level):
@@ -134,6 +144,8 @@ class PlatoonTransfer:
     def sigma(self, loc):
         """A Rayleigh quotient of σ_max(T(e^{jω})): a lower bound (Lanczos, tol 1e-11)."""
         self.evaluations += 1
+        if loc["unsafe"]:                          # ‖P‖: the last column of T̃
+            return float(np.linalg.norm(loc["P"]))
         n, scale = self.n, abs(loc["zeta"]) + self.geometric(loc["rho"])
         if not np.isfinite(scale) or not np.isfinite(loc["c"]):
             raise OverflowError("the platoon's transfer matrix exceeds the float range "
@@ -153,6 +165,8 @@ class PlatoonTransfer:
     def cheap(self, loc):
         """A proven bound on σ_max(T(e^{jω})) by ``‖K_ρ + ζI‖ <= |ζ| + Σρ^k`` (O(N);
         the sum's rounding is at most N ε of it)."""
+        if loc["unsafe"]:
+            return np.inf
         m = abs(loc["zeta"]) + self.geometric(loc["rho"])
         grow = 1 + (self.n + 8) * _EPS
         return float(np.hypot(np.sqrt(loc["c"]) * m, np.sqrt(loc["rest"])) * grow)
@@ -165,7 +179,7 @@ class PlatoonTransfer:
         if self.cheap(loc) <= tau:
             return True
         c = loc["c"]
-        if not (c > 0 and 0 < tau < np.inf):
+        if loc["unsafe"] or not (c > 0 and 0 < tau < np.inf):
             return False
         x, p = np.sqrt(loc["rest"]) / tau, np.linalg.norm(loc["P"]) / tau
         s = 1.0 - x * x - 16 * _EPS * (1.0 + p * p)
@@ -230,4 +244,7 @@ def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
     with np.errstate(over="ignore", invalid="ignore"):   # ρ^N beyond the float range: checked
         low, at = _peak(tr)
         low, upper, at, steps = sweep(tr, low, at, rtol, max_steps)
-    return low, upper, at, tr.evaluations, steps
+        low, upper = np.ldexp(low, tr.model.exponent), np.ldexp(upper, tr.model.exponent)
+    if not np.isfinite(low):
+        raise OverflowError("the platoon's norm exceeds the float range")
+    return float(low), float(upper), at, tr.evaluations, steps
