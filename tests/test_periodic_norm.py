@@ -87,3 +87,19 @@ def test_unstable_periodic_network_is_inf():
     prob = _problem(directed_ring_adjacency(60, n_pins=6))
     res = directed_network_norm(prob, 40 * F_PAPER, route="periodic")
     assert res.value == np.inf and res.route == "periodic"
+
+
+def test_the_real_bloch_systems_stay_real():
+    """k = 0 and k = m/2 have phases ±1: their Bloch blocks must be exactly real, or
+    AB13DD runs on a real form of twice the order (a review: a 128-follower ring
+    with period 64 took longer than the direct route)."""
+    from hinf_tracking.directed.periodic import _bloch_blocks
+
+    prob = _problem(directed_ring_adjacency(12, n_pins=3))      # p = 4, m = 3
+    prob6 = _problem(directed_ring_adjacency(24, n_pins=6))     # p = 4, m = 6
+    for pr, m in ((prob, 3), (prob6, 6)):
+        blocks = _bloch_blocks(pr.D_breve, 4)
+        assert np.all(blocks[0].imag == 0)
+        assert (m % 2 == 1) or np.all(blocks[m // 2].imag == 0)
+    res = directed_network_norm(prob6, F_PAPER, route="periodic")
+    assert res.value == pytest.approx(stacked_ab13dd(prob6, F_PAPER), rel=1e-8)

@@ -16,7 +16,7 @@ from hinf_tracking.directed import (directed_network_norm, directed_ring_adjacen
                                     platoon_adjacency)
 from hinf_tracking.directed._platoon_bounds import k_bound, remainder
 from hinf_tracking.directed.platoon import PlatoonTransfer, platoon_norm, platoon_structure
-from hinf_tracking.exceptions import ParameterError
+from hinf_tracking.exceptions import InputTypeError, ParameterError
 
 PAPER = ht.paper_example()
 F_PAPER = np.array(ht.PAPER_PRINTED["F"], dtype=float).reshape(-1, 1)
@@ -188,3 +188,23 @@ def test_a_tiny_or_huge_output_map_scales_the_norm_exactly(k):
     assert res.kind == "exact"
     assert res.lower == pytest.approx(ref.lower * 2.0 ** k, rel=1e-12, abs=0)
     assert res.upper == pytest.approx(ref.upper * 2.0 ** k, rel=1e-12, abs=0)
+
+
+def test_the_platoon_shape_is_read_from_the_sparse_pattern():
+    """`platoon_structure` compares sparse matrices (a review: 2.4 GB dense at 10⁴)."""
+    from hinf_tracking.directed import random_directed_adjacency
+
+    big = _platoon(10_000)
+    lam, mu = platoon_structure(big.D_breve)
+    assert mu > 0 and lam == big.D_breve[0, 0]
+    assert platoon_structure(PAPER.replace(adjacency=random_directed_adjacency(
+        10_000, seed=0), require_undirected=False).D_breve) is None
+    assert platoon_structure(_platoon(5, bidirectional=True).D_breve) is None
+    assert platoon_structure(_platoon(5).D_breve.toarray()) is not None
+
+
+@pytest.mark.parametrize("kw, err", [({"rtol": 0.0}, ParameterError),
+                                     ({"certify": "no"}, InputTypeError)])
+def test_bad_width_or_flag_is_refused_before_any_work(kw, err):
+    with pytest.raises(err):
+        directed_network_norm(_platoon(40), F_PAPER, **kw)

@@ -61,8 +61,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._threads import single_threaded_blas
-from .._validation import (as_dt_value, as_nonneg_int, as_positive_int, as_str_choice,
-                           as_tol)
+from .._validation import (as_dt_value, as_flag, as_fraction, as_nonneg_int,
+                           as_positive_int, as_str_choice, as_tol)
 from ..analysis.stacked import stacked_matrices, stacked_state_matrix
 from ..core.problem import as_gain, as_problem
 from ..lti.norms import hinfnorm_abcd
@@ -283,8 +283,8 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
         :data:`DIRECT_FALLBACK_STATES` states when the level-set test does not
         apply or leaves a bracket (module docstring).
     rtol : float, optional
-        Relative accuracy of the sparse route's peak refinement, and the width
-        under which its bracket counts as exact.
+        In (0, 1]: relative accuracy of the sparse and platoon routes' peak
+        refinement, and the width under which their brackets count as exact.
     tol : float, optional
         AB13DD's relative accuracy (direct route).
     max_direct_states : int, optional
@@ -323,8 +323,9 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
     problem = as_problem(problem)
     F = as_gain(F, problem)
     as_str_choice(route, "route", ("auto", "direct", "sparse", "platoon", "periodic"))
-    rtol = as_tol(rtol, "rtol")
+    rtol = as_fraction(rtol, "rtol", low_open=True)     # a width: 0 can never be met
     tol = as_tol(tol)
+    certify = as_flag(certify, "certify")
     max_direct_states = as_positive_int(max_direct_states, "max_direct_states")
     level_set_states = as_nonneg_int(level_set_states, "level_set_states")
     t0 = time.perf_counter()
@@ -353,7 +354,7 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
     if period is not None:
         return _periodic(problem, F, period, tol, t0, stab)
     fallback = DIRECT_FALLBACK_STATES if route == "auto" else 0
-    res = _sparse(problem, F, rtol, t0, bool(certify), level_set_states, fallback, stab)
+    res = _sparse(problem, F, rtol, t0, certify, level_set_states, fallback, stab)
     if res is None or (res.kind == "bracket" and states <= fallback):
         return _direct(problem, F, tol, t0)
     return res

@@ -65,6 +65,9 @@ def _bloch_blocks(D, p):
     m = D.shape[0] // p
     row = D[:p].toarray().reshape(p, m, p)            # B_j = row[:, j, :]
     phases = np.exp(2j * np.pi * np.outer(np.arange(m // 2 + 1), np.arange(m)) / m)
+    phases[0] = 1.0                        # k = 0 and k = m/2 are real: exactly ±1, so
+    if m % 2 == 0:                         # their Bloch systems keep their real order
+        phases[m // 2] = (-1.0) ** np.arange(m)     # (np.exp leaves 1e-16 imaginary parts)
     return np.einsum("kj,ajb->kab", phases, row)
 
 

@@ -42,6 +42,7 @@ carried into the bounds.
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.optimize import minimize_scalar
 from scipy.signal import lfilter
@@ -65,14 +66,17 @@ _GRID = 160
 
 
 def platoon_structure(D):
-    """``(λ, μ)`` when ``D = λI + μS`` exactly (μ > 0, N >= 2), else None."""
-    D = D.toarray() if hasattr(D, "toarray") else np.asarray(D, dtype=float)
+    """``(λ, μ)`` when ``D = λI + μS`` exactly (μ > 0, N >= 2), else None.
+
+    Compared as sparse matrices, O(nnz): "auto" asks this of every large graph
+    (a dense comparison took 2.4 GB at 10⁴ followers: a review)."""
+    D = sp.csr_matrix(D, dtype=float)
     n = D.shape[0]
     if n < 2:
         return None
     lam, mu = float(D[0, 0]), float(D[1, 0])
-    expect = lam * np.eye(n) + mu * np.eye(n, k=-1)
-    return (lam, mu) if mu > 0 and np.array_equal(D, expect) else None
+    expect = sp.diags([np.full(n, lam), np.full(n - 1, mu)], [0, -1], format="csr")
+    return (lam, mu) if mu > 0 and (D != expect).nnz == 0 else None
 
 
 class PlatoonTransfer:
