@@ -376,8 +376,9 @@ def as_lambda_pair(lambda_range):
 
 
 def as_fraction(value, name, low_open=False):
-    """A real number in [0, 1] (in (0, 1] with ``low_open``): a pinned fraction or an
-    edge probability (the one check of the graph generators and the studies)."""
+    """A real number in [0, 1] (in (0, 1] with ``low_open``): a pinned fraction, an
+    edge probability or a relative width (the one check of the graph generators,
+    the studies and the directed norm's ``rtol``)."""
     interval = "(0, 1]" if low_open else "[0, 1]"
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise InputTypeError(f"{name} must be a real number in {interval}, got {value!r}")

@@ -253,8 +253,8 @@ def test_the_direct_route_upper_end_is_above_every_evaluation(seed, n):
     eye = np.eye(A.shape[0])
     top = max(np.linalg.norm(C @ np.linalg.solve(np.exp(1j * x) * eye - A, B) + D, 2)
               for x in w)
-    assert res.lower <= res.upper and top <= res.upper
-    assert res.upper <= res.lower * (1 + 3e-10)
+    assert res.upper == res.lower * (1 + 2 * 1e-10)       # AB13DD's value, 1 + 2 tol
+    assert top <= res.upper
 
 
 def test_disk_certificate_bounds_the_exact_norm_on_the_canonical_digraphs(directed_problem):

@@ -160,11 +160,13 @@ def test_peak_at_zero_frequency(pole):
 
 
 def test_proof_is_scale_free():
-    """With C scaled by 1e154, τ² overflows: the proof still never accepts τ < σ."""
+    """With C scaled by 1e154 (τ² would overflow; C is now brought to unit size by a
+    power of two first) the proof still never accepts τ < σ."""
     base = _platoon(30)
     prob = ht.TrackingProblem(base.leader_A, 1, base.follower_A, base.B_w, base.adjacency,
                               base.E, base.C * 1e154, h=base.h, require_undirected=False)
     tr = PlatoonTransfer(prob, F_PAPER, *platoon_structure(prob.D_breve))
+    assert tr.model.exponent > 500
     for w in (0.0213, 1.0):
         loc = tr.local(w)
         s = tr.sigma(loc)
@@ -194,11 +196,18 @@ def test_the_platoon_shape_is_read_from_the_sparse_pattern():
     """`platoon_structure` compares sparse matrices (a review: 2.4 GB dense at 10⁴)."""
     from hinf_tracking.directed import random_directed_adjacency
 
+    import tracemalloc
+
     big = _platoon(10_000)
+    other = PAPER.replace(adjacency=random_directed_adjacency(10_000, seed=0),
+                          require_undirected=False).D_breve
+    tracemalloc.start()
     lam, mu = platoon_structure(big.D_breve)
+    assert platoon_structure(other) is None
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 50e6                          # one dense 10⁴ x 10⁴ array: 800 MB
     assert mu > 0 and lam == big.D_breve[0, 0]
-    assert platoon_structure(PAPER.replace(adjacency=random_directed_adjacency(
-        10_000, seed=0), require_undirected=False).D_breve) is None
     assert platoon_structure(_platoon(5, bidirectional=True).D_breve) is None
     assert platoon_structure(_platoon(5).D_breve.toarray()) is not None
 
@@ -208,3 +217,15 @@ def test_the_platoon_shape_is_read_from_the_sparse_pattern():
 def test_bad_width_or_flag_is_refused_before_any_work(kw, err):
     with pytest.raises(err):
         directed_network_norm(_platoon(40), F_PAPER, **kw)
+
+
+def test_an_overflow_of_the_row_sum_alone_claims_no_norm_beyond_the_float_range():
+    """A review: Σρ^k overflows at 600 cars whatever C is, and the route claimed the
+    bracket [max float, inf] also for C 1e-200 times smaller (norm near 1e123).
+    Now only the first column's norm ‖T e_1‖ (a lower end) is claimed there."""
+    prob = _leader_platoon([[0.9, 0.0], [1.0, 0.5]], 600)
+    F = _placed(prob, [0.6, -0.6])
+    small = prob.replace(C=prob.C * 1e-200)
+    res = directed_network_norm(small, F, route="platoon")
+    assert res.kind == "bracket" and res.upper == np.inf
+    assert 1e100 < res.lower < 1e150            # the old claim was 1.8e308

@@ -48,7 +48,9 @@ def _partial_fractions(A, pairs):
 
 def _exponent(M):
     """e with ``2^-e max|M|`` in [0.5, 1); 0 when it is within 2^±100 already (no
-    scaling: the same numbers as unscaled) or M is zero."""
+    scaling: the same numbers as unscaled) or M is zero.  (hinf_tracking.lti.norms
+    scales a whole realisation for AB13DD by its own rule; this one only keeps the
+    platoon's squares out of the subnormal range.)"""
     top = float(np.max(np.abs(M))) if np.size(M) else 0.0
     e = int(np.frexp(top)[1]) if top > 0 and np.isfinite(top) else 0
     return e if abs(e) > 100 else 0

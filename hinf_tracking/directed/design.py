@@ -54,8 +54,9 @@ class DirectedDesign:
     F : ndarray
     gamma : float
         Proven bound on the network norm ``‖T_ωe‖∞`` (disk certificate, or the
-        upper end of an exact network norm: AB13DD on the direct route, the
-        level-set test on the sparse route).
+        upper end of an exact network norm: AB13DD's value times ``1 + 2 tol``
+        on the direct and periodic routes, the proven end on the sparse and
+        platoon routes).
     achieved : DirectedNorm
         The measured network norm (exact, or a proven bracket).
     method : str
@@ -186,7 +187,7 @@ def disk_synthesize(problem, *, string_stable=False, radius=0.999, link_tol=None
     -------
     DirectedDesign
         ``gamma`` is the smaller of the disk certificate's bound and, when the
-        stacked system is small enough for AB13DD, the exact network norm.
+        network norm is exact on any route, its upper end.
 
     Raises
     ------

@@ -25,8 +25,9 @@ __all__ = ["link_norms", "largest_link_norm"]
 def link_norms(problem, F, tol=1e-10):
     """‖H_ij‖∞ for every distinct (D̆_ii, D̆_ij) pair of follower links.
 
-    Pairs equal to 12 significant digits (weights summed in another order)
-    share a row, measured with the exact weights of the first of them.
+    Pairs whose binary mantissas agree to 12 decimals (weights summed in another
+    order) share a row, measured with the exact weights of the first of them; a
+    row's norm is of its own weights, whichever pairs it groups.
 
     Parameters
     ----------
@@ -60,7 +61,7 @@ def link_norms(problem, F, tol=1e-10):
     pairs = np.column_stack([diag[D.row[off]], D.data[off]])
     if not pairs.size:
         return []
-    mant, expo = np.frexp(pairs)                 # equal to 12 significant digits
+    mant, expo = np.frexp(pairs)                 # mantissas equal to 12 decimals
     _, first, counts = np.unique(np.column_stack([np.round(mant, 12), expo]), axis=0,
                                  return_index=True, return_counts=True)
     FC = F @ problem.C_tilde

@@ -198,7 +198,9 @@ def _platoon(problem, F, shape, rtol, t0, stab):
                             "platoon", time.perf_counter() - t0, 0, f"none ({exc})", stab.how)
     kind = "exact" if upper <= low * (1 + rtol) else "bracket"
     source = (f"Toeplitz sweep of [0, pi] in {steps} arcs" if np.isfinite(upper)
-              else f"none (the Toeplitz sweep stopped after {steps} arcs)")
+              else f"none (the Toeplitz sweep stopped after {steps} arcs)" if steps
+              else "none (sigma_max overflows in floating point; the lower end is "
+                   "the first column's norm)")
     return DirectedNorm(kind, float(low), float(upper), float(w) / as_dt_value(problem.dt),
                         "platoon", time.perf_counter() - t0, evaluations, source, stab.how)
 
@@ -286,7 +288,8 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
         In (0, 1]: relative accuracy of the sparse and platoon routes' peak
         refinement, and the width under which their brackets count as exact.
     tol : float, optional
-        AB13DD's relative accuracy (direct route).
+        AB13DD's relative accuracy (direct and periodic routes, whose upper end
+        is the value times ``1 + 2 tol``).
     max_direct_states : int, optional
     certify : bool, optional
         Sparse route: compute the disk certificate for the upper end when the
@@ -344,14 +347,13 @@ def directed_network_norm(problem, F, *, route="auto", rtol=1e-6, tol=1e-10,
                              "predecessor-following platoon), C_tilde with one row and "
                              "B_hat_w with one column; got another graph or shape "
                              "(use route='auto' or 'sparse')")
+    taken = "platoon" if shape is not None else "periodic" if period is not None else "sparse"
     stab = directed_stability(problem, F)             # every route below needs it
     if stab.stable is False:
-        taken = "platoon" if shape is not None else "periodic" if period is not None \
-            else "sparse"
         return _unstable(problem, F, stab, t0, taken)
-    if shape is not None:
+    if taken == "platoon":
         return _platoon(problem, F, shape, rtol, t0, stab)
-    if period is not None:
+    if taken == "periodic":
         return _periodic(problem, F, period, tol, t0, stab)
     fallback = DIRECT_FALLBACK_STATES if route == "auto" else 0
     res = _sparse(problem, F, rtol, t0, certify, level_set_states, fallback, stab)

@@ -65,9 +65,9 @@ def _bloch_blocks(D, p):
     m = D.shape[0] // p
     row = D[:p].toarray().reshape(p, m, p)            # B_j = row[:, j, :]
     phases = np.exp(2j * np.pi * np.outer(np.arange(m // 2 + 1), np.arange(m)) / m)
-    phases[0] = 1.0                        # k = 0 and k = m/2 are real: exactly ±1, so
-    if m % 2 == 0:                         # their Bloch systems keep their real order
-        phases[m // 2] = (-1.0) ** np.arange(m)     # (np.exp leaves 1e-16 imaginary parts)
+    if m % 2 == 0:      # k = m/2 is real (k = 0 is: exp(0) = 1): exactly ±1, so its
+        phases[m // 2] = (-1.0) ** np.arange(m)     # Bloch system keeps its real order
+                                                    # (np.exp leaves 1e-16 imaginary parts)
     return np.einsum("kj,ajb->kab", phases, row)
 
 

@@ -65,6 +65,14 @@ _SAFE = 2.0 ** -960
 _GRID = 160
 
 
+def _log_norm(v):
+    """log ‖v‖₂ without overflow or underflow (-inf for v = 0)."""
+    top = float(np.max(np.abs(v))) if np.size(v) else 0.0
+    if not top > 0:
+        return -np.inf
+    return float(np.log(top) + np.log(np.linalg.norm(np.asarray(v) / top)))
+
+
 def platoon_structure(D):
     """``(λ, μ)`` when ``D = λI + μS`` exactly (μ > 0, N >= 2), else None.
 
@@ -77,6 +85,16 @@ def platoon_structure(D):
     lam, mu = float(D[0, 0]), float(D[1, 0])
     expect = sp.diags([np.full(n, lam), np.full(n - 1, mu)], [0, -1], format="csr")
     return (lam, mu) if mu > 0 and (D != expect).nnz == 0 else None
+
+
+class PlatoonOverflow(OverflowError):
+    """σ_max cannot be formed in floating point; ``log_lower`` is log ‖T̃ e_1‖, a
+    lower bound of log σ_max (in the transfer's scaled units)."""
+
+    def __init__(self, log_lower, rho, n):
+        super().__init__(f"the platoon's transfer matrix exceeds the float range (link "
+                         f"gain {rho:.6g} over {n} cars)")
+        self.log_lower = float(log_lower)
 
 
 class PlatoonTransfer:
@@ -115,10 +133,11 @@ class PlatoonTransfer:
         zeta = complex(np.vdot(W, loc["P"])) / c if c > 0 else 0.0
         rest = max(pp - c * abs(zeta) ** 2, 0.0)
         # squares near the underflow range carry absolute errors that the relative
-        # allowances do not cover: nothing is proven there (C and B̂ω are scaled
-        # to unit size in LocalResolvent, so this needs a zero of P or W)
+        # allowances do not cover: nothing is proven there (C and B̂ω are brought
+        # within 2^±100 in LocalResolvent, so this needs a near-zero of P or W)
         unsafe = (c < _SAFE and bool(np.any(W != 0))) or 0 < pp < _SAFE
-        loc.update(rho=rho, W=W, c=c, zeta=zeta, rest=rest, unsafe=unsafe)
+        loc.update(rho=rho, W=W, c=c, zeta=zeta, rest=rest, unsafe=unsafe,
+                   p_norm=float(np.sqrt(pp)))
         return loc
 
     def rounding(self, loc, level):
@@ -149,13 +168,12 @@ class PlatoonTransfer:
         """A Rayleigh quotient of σ_max(T(e^{jω})): a lower bound (Lanczos, tol 1e-11)."""
         self.evaluations += 1
         if loc["unsafe"]:                          # ‖P‖: the last column of T̃
-            return float(np.linalg.norm(loc["P"]))
+            return loc["p_norm"]
         n, scale = self.n, abs(loc["zeta"]) + self.geometric(loc["rho"])
         if not np.isfinite(scale) or not np.isfinite(loc["c"]):
-            raise OverflowError("the platoon's transfer matrix exceeds the float range "
-                                f"(link gain {loc['rho']:.6g} over {n} cars)")
+            raise PlatoonOverflow(self._log_first_column(loc), loc["rho"], n)
         if n <= DENSE_SIGMA_MAX:
-            v = sla.eigh(self._gram(loc)[0] / (scale * scale), subset_by_index=[n - 1, n - 1],
+            v = sla.eigh(self._gram(loc) / (scale * scale), subset_by_index=[n - 1, n - 1],
                          check_finite=False)[1][:, 0]
         else:
             op = spla.LinearOperator((n, n), dtype=complex, matvec=lambda x: self._matvec(
@@ -166,9 +184,19 @@ class PlatoonTransfer:
         m = np.linalg.norm(self._matvec(loc, v / np.linalg.norm(v), scale)) * scale
         return float(np.hypot(np.sqrt(loc["c"]) * m, np.sqrt(loc["rest"])))
 
+    def _log_first_column(self, loc):
+        """log ‖T̃ e_1‖, a lower bound of log σ_max, in logarithms (no overflow):
+        ``‖T̃ e_1‖² = ‖P‖² + ‖W‖² Σ_{k<N-1} ρ^{2k}`` (K_ρ e_1 = (0, 1, ρ, …))."""
+        k = np.arange(self.n - 1, dtype=float)
+        with np.errstate(divide="ignore"):
+            log_sum = np.logaddexp.reduce(2 * k * np.log(loc["rho"])) if loc["rho"] > 0 \
+                else 0.0
+            return 0.5 * np.logaddexp(2 * _log_norm(loc["P"]),
+                                      2 * _log_norm(loc["W"]) + log_sum)
+
     def cheap(self, loc):
         """A proven bound on σ_max(T(e^{jω})) by ``‖K_ρ + ζI‖ <= |ζ| + Σρ^k`` (O(N);
-        the sum's rounding is at most N ε of it)."""
+        the sum's rounding is at most N ε of it); inf where `loc` is unsafe."""
         if loc["unsafe"]:
             return np.inf
         m = abs(loc["zeta"]) + self.geometric(loc["rho"])
@@ -185,7 +213,7 @@ class PlatoonTransfer:
         c = loc["c"]
         if loc["unsafe"] or not (c > 0 and 0 < tau < np.inf):
             return False
-        x, p = np.sqrt(loc["rest"]) / tau, np.linalg.norm(loc["P"]) / tau
+        x, p = np.sqrt(loc["rest"]) / tau, loc["p_norm"] / tau
         s = 1.0 - x * x - 16 * _EPS * (1.0 + p * p)
         if not 0 < s < np.inf:
             return False
@@ -195,17 +223,16 @@ class PlatoonTransfer:
 
     def _gram(self, loc):
         """``(K_ρ + ζI)ᴴ(K_ρ + ζI)`` in closed form ((KᵀK)_ij = ρ^|i-j| Σ_{m<N-1-max(i,j)}
-        ρ^2m), and the largest row sum of the moduli of its terms (the rounding scale)."""
+        ρ^2m)."""
         n, rho, zeta = self.n, loc["rho"], loc["zeta"]
         powers = rho ** np.arange(n, dtype=float)
         tails = np.concatenate([np.cumsum(powers[:n - 1] ** 2)[::-1], [0.0]])
         diff = np.subtract.outer(np.arange(n), np.arange(n))
         KtK = powers[np.abs(diff)] * tails[np.maximum.outer(np.arange(n), np.arange(n))]
         K = np.tril(powers[np.maximum(diff - 1, 0)], -1)        # K_ij = ρ^{i-j-1}, i > j
-        size = KtK.sum(axis=1) + abs(zeta) * (K.sum(axis=0) + K.sum(axis=1)) + abs(zeta) ** 2
         H = KtK + zeta * K.T + np.conj(zeta) * K                 # (Kᵀ + ζ̄I)(K + ζI)
         H[np.diag_indices(n)] += abs(zeta) ** 2
-        return H, size.max()
+        return H
 
 
 def _peak(tr):
@@ -242,13 +269,26 @@ def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
     Raises
     ------
     OverflowError
-        The transfer matrix is beyond the float range (ρ^N overflows).
+        The norm is proven beyond the float range.  When only σ_max's formation
+        overflows (ρ^N beyond it, a small C), the result is the proven lower end
+        ``‖T e_1‖`` with ``upper = inf``.
     """
     tr = PlatoonTransfer(problem, F, lam, mu)
+    e = tr.model.exponent
     with np.errstate(over="ignore", invalid="ignore"):   # ρ^N beyond the float range: checked
-        low, at = _peak(tr)
-        low, upper, at, steps = sweep(tr, low, at, rtol, max_steps)
-        low, upper = np.ldexp(low, tr.model.exponent), np.ldexp(upper, tr.model.exponent)
+        try:
+            low, at = _peak(tr)
+            low, upper, at, steps = sweep(tr, low, at, rtol, max_steps)
+        except PlatoonOverflow as exc:
+            # only a proven lower end: ‖T̃ e_1‖ (the overflow of Σρ^k alone proves no
+            # norm beyond the float range when C or B̂ω is small: a review)
+            low = np.exp(exc.log_lower + e * np.log(2.0)) * (1 - 1e-12)
+            if not np.isfinite(low):
+                raise OverflowError("the platoon's norm exceeds the float range") from exc
+            return float(low), np.inf, float("nan"), tr.evaluations, 0
+        low, upper = np.ldexp(low, e), np.ldexp(upper, e)
     if not np.isfinite(low):
         raise OverflowError("the platoon's norm exceeds the float range")
+    if 0 < upper < np.finfo(float).tiny:               # a subnormal rounds to nearest
+        upper = np.nextafter(upper, np.inf)
     return float(low), float(upper), at, tr.evaluations, steps
