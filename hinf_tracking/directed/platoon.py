@@ -282,7 +282,7 @@ def platoon_norm(problem, F, lam, mu, rtol=1e-6, max_steps=MAX_STEPS):
         except PlatoonOverflow as exc:
             # only a proven lower end: ‖T̃ e_1‖ (the overflow of Σρ^k alone proves no
             # norm beyond the float range when C or B̂ω is small: a review)
-            low = np.exp(exc.log_lower + e * np.log(2.0)) * (1 - 1e-12)
+            low = np.exp(exc.log_lower + e * np.log(2.0)) * (1 - 1e-6)    # sums of N logs
             if not np.isfinite(low):
                 raise OverflowError("the platoon's norm exceeds the float range") from exc
             return float(low), np.inf, float("nan"), tr.evaluations, 0
