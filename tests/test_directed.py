@@ -379,9 +379,16 @@ def test_an_unstable_network_has_norm_inf_on_both_routes():
     prob = _directed(directed_ring_adjacency(6, n_pins=2))
     F = 40 * F_PAPER                                     # far too much gain
     assert directed_stability(prob, F).stable is False
+    fpeaks = []
     for route in ("direct", "sparse"):
         res = directed_network_norm(prob, F, route=route)
         assert res.kind == "exact" and np.isinf(res.value) and res.route == route
+        fpeaks.append(res.fpeak)
+    # both at the angle of the stacked matrix's largest pole (a review: NaN on "direct")
+    M = stacked_state_matrix(prob, F)
+    ev = np.linalg.eigvals(M.toarray() if hasattr(M, "toarray") else M)
+    angle = abs(np.angle(ev[np.argmax(np.abs(ev))]))
+    assert fpeaks == pytest.approx([angle, angle], abs=1e-9)
 
 
 def test_an_evaluation_beyond_the_float_range_claims_nothing():

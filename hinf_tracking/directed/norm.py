@@ -154,6 +154,9 @@ def _ab13dd_upper(value, tol):
 def _direct(problem, F, tol, t0):
     A, B, C, D = stacked_matrices(problem, F)
     value, fpeak = hinfnorm_abcd(A, B, C, D, problem.dt, tol)
+    if not np.isfinite(value):         # unstable: the worst pole's angle, as on every route
+        ev = np.linalg.eigvals(A)
+        fpeak = abs(float(np.angle(ev[int(np.argmax(np.abs(ev)))]))) / as_dt_value(problem.dt)
     return DirectedNorm("exact", float(value), _ab13dd_upper(value, tol), float(fpeak),
                         "direct", time.perf_counter() - t0, 0, "AB13DD on the stacked system",
                         "the stability rule on the stacked state matrix")
