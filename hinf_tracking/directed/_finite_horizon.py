@@ -32,7 +32,7 @@ from fractions import Fraction
 
 import numpy as np
 
-__all__ = ["toeplitz_bounded", "INFLATE"]
+__all__ = ["toeplitz_bounded", "log_square_sums", "INFLATE"]
 
 _EPS = np.finfo(float).eps
 #: relative inflation of each p_k above the Riccati value: the margin that the
@@ -42,14 +42,17 @@ _TINY = 1e-300
 _MIN_NORMAL = np.finfo(float).tiny
 
 
+def log_square_sums(rho, n):
+    """``log Σ_{j<k} ρ^{2j}`` for k = 1 … n, without overflow (ρ >= 0, 0⁰ = 1): the
+    squared norms of K_ρ's columns, in logarithms."""
+    j = np.arange(n, dtype=float)
+    terms = np.where(j == 0, 0.0, -np.inf) if rho == 0.0 else 2.0 * j * np.log(rho)
+    return np.logaddexp.accumulate(terms)
+
+
 def _exponents(rho, beta, n):
     """``e_0 … e_N``: 2^{e_k} near β (Σ_{j<k} ρ^{2j})^{1/2}, the reach of a unit input."""
-    j = np.arange(n, dtype=float)
-    if rho == 0.0:
-        terms = np.where(j == 0, 0.0, -np.inf)
-    else:
-        terms = 2.0 * j * np.log(rho)
-    reach = np.log(beta) + 0.5 * np.logaddexp.accumulate(terms)        # steps 1 … N
+    reach = np.log(beta) + 0.5 * log_square_sums(rho, n)                # steps 1 … N
     e = np.rint(reach / np.log(2.0))
     return np.clip(np.concatenate([e[:1], e]), -1000, 1000).astype(int)
 

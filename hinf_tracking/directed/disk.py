@@ -36,9 +36,10 @@ neighbours: with ``y_i = C̃ρ_i``, a real centre ``c`` and
    the half-plane, which is what lets a directed ring be certified (its disk
    alone touches λ = 1) when it is short or has several pins: on rings of 15 or
    more followers with one pin the LMI was found infeasible (a review: 9 of 23
-   rings of 4-60 followers with 1-5 pins).  For a pinned digraph with a spanning tree the
-   M-matrix scaling ``Θ = diag(p/q)``, ``Hq = 1``, ``Hᵀp = 1``, ``H = κ(I - D̆)``,
-   gives ``ΘH + HᵀΘ ≻ 0``, i.e. h < 1 (:func:`mmatrix_theta`).
+   rings of 4-60 followers with 1-5 pins).  For a pinned digraph with a
+   spanning tree the M-matrix scaling ``Θ = diag(p/q)``, ``Hq = 1``,
+   ``Hᵀp = 1``, ``H = κ(I - D̆)``, gives ``ΘH + HᵀΘ ≻ 0``, i.e. h < 1
+   (:func:`mmatrix_theta`).
 
 With Θ = I the bound does not grow with N: on a platoon with equal weights the
 disk is exact (``c`` the diagonal of D̆, ``r`` the link weight over κ) and (1)

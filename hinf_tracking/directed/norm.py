@@ -151,12 +151,16 @@ def _ab13dd_upper(value, tol):
     return float(value) * (1.0 + 2.0 * tol)
 
 
+def _worst_pole_angle(poles, dt):
+    """The frequency (rad per time unit) of the pole of largest modulus."""
+    return abs(float(np.angle(poles[int(np.argmax(np.abs(poles)))]))) / as_dt_value(dt)
+
+
 def _direct(problem, F, tol, t0):
     A, B, C, D = stacked_matrices(problem, F)
     value, fpeak = hinfnorm_abcd(A, B, C, D, problem.dt, tol)
     if not np.isfinite(value):         # unstable: the worst pole's angle, as on every route
-        ev = np.linalg.eigvals(A)
-        fpeak = abs(float(np.angle(ev[int(np.argmax(np.abs(ev)))]))) / as_dt_value(problem.dt)
+        fpeak = _worst_pole_angle(np.linalg.eigvals(A), problem.dt)
     return DirectedNorm("exact", float(value), _ab13dd_upper(value, tol), float(fpeak),
                         "direct", time.perf_counter() - t0, 0, "AB13DD on the stacked system",
                         "the stability rule on the stacked state matrix")
@@ -165,10 +169,8 @@ def _direct(problem, F, tol, t0):
 def _unstable(problem, F, stab, t0, route):
     """The norm of an unstable network on `route`: inf, at the angle of its worst pole."""
     mode = problem.leader_A - (1.0 - stab.worst_lambda) * F @ problem.C_tilde
-    ev = np.linalg.eigvals(mode)
-    pole = ev[int(np.argmax(np.abs(ev)))]
     return DirectedNorm("exact", float("inf"), float("inf"),
-                        abs(float(np.angle(pole))) / as_dt_value(problem.dt), route,
+                        _worst_pole_angle(np.linalg.eigvals(mode), problem.dt), route,
                         time.perf_counter() - t0, 0, "unstable", stab.how)
 
 

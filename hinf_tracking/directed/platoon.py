@@ -47,7 +47,7 @@ import scipy.sparse.linalg as spla
 from scipy.optimize import minimize_scalar
 from scipy.signal import lfilter
 
-from ._finite_horizon import toeplitz_bounded
+from ._finite_horizon import log_square_sums, toeplitz_bounded
 from ._platoon_bounds import k_bound, remainder, rounding
 from ._resolvent import LocalResolvent
 from ._sweep import sweep
@@ -187,12 +187,8 @@ class PlatoonTransfer:
     def _log_first_column(self, loc):
         """log ‖T̃ e_1‖, a lower bound of log σ_max, in logarithms (no overflow):
         ``‖T̃ e_1‖² = ‖P‖² + ‖W‖² Σ_{k<N-1} ρ^{2k}`` (K_ρ e_1 = (0, 1, ρ, …))."""
-        k = np.arange(self.n - 1, dtype=float)
-        with np.errstate(divide="ignore"):
-            log_sum = np.logaddexp.reduce(2 * k * np.log(loc["rho"])) if loc["rho"] > 0 \
-                else 0.0
-            return 0.5 * np.logaddexp(2 * _log_norm(loc["P"]),
-                                      2 * _log_norm(loc["W"]) + log_sum)
+        log_sum = log_square_sums(loc["rho"], self.n - 1)[-1]
+        return 0.5 * np.logaddexp(2 * _log_norm(loc["P"]), 2 * _log_norm(loc["W"]) + log_sum)
 
     def cheap(self, loc):
         """A proven bound on σ_max(T(e^{jω})) by ``‖K_ρ + ζI‖ <= |ζ| + Σρ^k`` (O(N);
